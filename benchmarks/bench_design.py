@@ -7,7 +7,7 @@ prints, as time ratios (baseline / crlb):
   a step by the Woodbury identity from one factorization; the baseline adds
   each candidate's links to F and calls :func:`crlb.position_bounds` on it
   (a refactorization per candidate), for the same picks;
-* the single-agent bound map: crlb's vectorized :func:`crlb.placement.bound_map`
+* the single-agent bound map: crlb's vectorized :func:`crlb.design.bound_map`
   against :func:`crlb.network_bounds` of a one-agent graph per grid point;
 * one design answer, law only and law + exact Monte Carlo (no baseline: the
   wall-clock time of the CLI's default question).
@@ -21,8 +21,7 @@ import time
 import numpy as np
 
 from crlb import Gaussian, geometry_matrix, network_bounds, position_bounds
-from crlb.design import DesignProblem, design
-from crlb.placement import bound_map, deployment_graph, greedy_placement
+from crlb.design import DesignProblem, bound_map, deployment_graph, design, greedy_placement
 
 
 def timed(fn, *args, **kwargs):

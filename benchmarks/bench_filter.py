@@ -10,7 +10,7 @@ Reported:
 1. the whole filter step (proposal, all link updates, weights, estimates,
    resampling): milliseconds per 100 ms step for all 32 vehicles together
    and the real-time factor (100 ms / compute time; target > 1);
-2. the link kernel alone (:func:`crlb.filter.link_update`): particle-link
+2. the link kernel alone (:func:`crlb.vehicular.link_update`): particle-link
    updates per second;
 3. the same link updates by a straightforward per-particle Python loop (the
    same formulas with the ``math`` module, over Python lists), timed on the
@@ -38,8 +38,8 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from crlb.filter import FilterSettings, _directed_links, link_update, run_filter  # noqa: E402
-from crlb.scenario import Scenario, simulate  # noqa: E402
+from crlb.vehicular import Scenario, simulate  # noqa: E402
+from crlb.vehicular._filter import FilterSettings, _directed_links, link_update, run_filter  # noqa: E402
 
 STEP = 0.1  # the broadcast interval [s]
 

@@ -40,7 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
-from crlb.blocktridiag import block_tridiagonal_matrix
+from crlb.linalg import block_tridiagonal_matrix
 from crlb.mobile import block_tridiagonal_bounds
 
 RING = 1000.0  # ring road length [m]

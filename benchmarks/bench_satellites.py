@@ -3,7 +3,7 @@
 Run ``python benchmarks/bench_satellites.py`` (``--quick`` for a small run). One
 run prints the time to compute ECEF positions of the 24 nominal GPS satellites
 at T times (the paper's road scenario needs a few hundred 100 ms steps; a
-sweep over masks or epochs needs many more) with :func:`crlb.satellites.positions`,
+sweep over masks or epochs needs many more) with :func:`crlb.gnss.positions`,
 against a plain baseline: the IS-GPS-200 algorithm written with ``math`` for
 one satellite at one time, called in a double loop. The two must agree to 1 mm.
 """
@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from crlb.satellites import MU, OMEGA_E, gps_nominal, positions
+from crlb.gnss import MU, OMEGA_E, gps_nominal, positions
 
 
 def scalar_position(alm, k: int, week: int, tow: float) -> tuple[float, float, float]:

@@ -5,14 +5,14 @@ One run prints, for 1e4 random deployments of N = 50 agents and M = 5 anchors
 in the unit square (radius for an average degree ~10) to which M~ = 20
 random anchors are added, the time to get every exact ``Tr(F~_G^-1)``:
 
-* batched, the package's route (:func:`crlb.montecarlo.positions_traces`,
-  used by :func:`~crlb.montecarlo.anchor_trials`): one compiled kernel that
+* batched, the package's route (:func:`crlb.scaling.positions_traces`,
+  used by :func:`~crlb.scaling.anchor_trials`): one compiled kernel that
   assembles each ``F_G`` from the position arrays in a cache-sized buffer and
   takes ``Tr(F^-1)`` by Cholesky and a triangular inverse;
-* batched, stacked: :func:`~crlb.montecarlo.geometry_matrices` and
-  :func:`~crlb.montecarlo.link_blocks` (numpy broadcasting over deployments
+* batched, stacked: :func:`~crlb.scaling.geometry_matrices` and
+  :func:`~crlb.scaling.link_blocks` (numpy broadcasting over deployments
   and links, chunks of 32 deployments) then
-  :func:`~crlb.montecarlo.trace_inverse` on the (B, 2N, 2N) stack;
+  :func:`~crlb.scaling.trace_inverse` on the (B, 2N, 2N) stack;
 * loop: per deployment, :func:`crlb.geometry_matrix` of a networkx graph and
   ``numpy.linalg.inv``. The graphs are built beforehand and not timed (the
   conservative baseline); their construction time is printed separately. The
@@ -39,7 +39,7 @@ import numpy as np  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
 
 from crlb.fisher import geometry_matrix  # noqa: E402
-from crlb.montecarlo import (  # noqa: E402
+from crlb.scaling import (  # noqa: E402
     add_blocks,
     geometry_matrices,
     link_blocks,

@@ -1,4 +1,4 @@
-"""Benchmark of crlb.selinv: per-agent CRLB blocks of a large sparse Fisher matrix.
+"""Benchmark of crlb.linalg: per-agent CRLB blocks of a large sparse Fisher matrix.
 
 Test matrices: N agents uniform in the unit square, range links within the
 radius of mean degree 10 (``cKDTree.query_pairs``), 5% of the agents with one
@@ -46,7 +46,7 @@ def _generator():
 
 
 def run_one(N: int, repeats: int, dense: bool) -> dict:
-    from crlb.selinv import _inverse_diagonal_blocks
+    from crlb.linalg._selinv import _inverse_diagonal_blocks
 
     gen = _generator()
     Fw, bw, _ = gen(50, 2, rng=0)  # warm-up: load (or compile) the numba cache
@@ -92,7 +92,7 @@ def compile_times() -> dict:
     code = (
         "import time, numpy as np, scipy.sparse as sp\n"
         "t=time.perf_counter()\n"
-        "from crlb.selinv import inverse_diagonal_blocks\n"
+        "from crlb.linalg import inverse_diagonal_blocks\n"
         "F=sp.csr_array(np.array([[2.0,-1,0],[-1,2,-1],[0,-1,1]]))\n"
         "inverse_diagonal_blocks(F, np.arange(3)[:,None], method='sparse')\n"
         "print(time.perf_counter()-t)\n"

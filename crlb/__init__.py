@@ -13,24 +13,30 @@ bound, a cooperative particle filter and design tools.
 ((25,), True)
 """
 
-from .almanac import Almanac, read_yuma, write_yuma
 from .bounds import PositionBounds, network_bounds, position_bounds
-from .design import DesignProblem, DesignResult, design
 from .errors import (
     CrlbError,
     InvalidNetworkError,
     InvalidParameterError,
     IrregularDensityError,
+    LawNotApplicableError,
     NotLocalizableError,
+    SweepError,
 )
 from .fisher import fisher_matrix, geometry_matrix
 from .information import fisher_information, los_nlos_information
 from .measurements import RSS, Bearing, Elevation, Range
+from .mobile import (
+    MobileBounds,
+    ins_information,
+    mobile_bounds,
+    mobile_fisher,
+    read_mobile,
+    write_mobile,
+)
 from .network import agents, anchors, random_network, read_network, write_network
 from .noise import ExGaussian, Exponential, Gaussian, Mixture, NoiseModel, Uniform, los_nlos
-from .satellites import galileo_nominal, gps_nominal
 from .scaling import (
-    LawNotApplicableError,
     agent_law,
     agent_law_corollary,
     anchor_law,
@@ -39,22 +45,16 @@ from .scaling import (
     rho_torus,
     schur_complement,
 )
-from .scenario import Scenario, Simulation
 
-__version__ = "0.1.0"
+__version__ = "0.2.0.dev0"
 
 __all__ = [
     "RSS",
-    "Almanac",
     "Bearing",
     "CrlbError",
-    "DesignProblem",
-    "DesignResult",
     "Elevation",
     "ExGaussian",
     "Exponential",
-    "FilterResult",
-    "FilterSettings",
     "Gaussian",
     "InvalidNetworkError",
     "InvalidParameterError",
@@ -66,27 +66,17 @@ __all__ = [
     "NotLocalizableError",
     "PositionBounds",
     "Range",
-    "Scenario",
-    "Simulation",
     "SweepError",
     "Uniform",
     "agent_law",
     "agent_law_corollary",
-    "agent_law_task",
     "agents",
     "anchor_law",
-    "anchor_law_task",
     "anchors",
-    "block_tridiagonal_bounds",
-    "design",
     "fisher_information",
     "fisher_matrix",
-    "galileo_nominal",
     "geometry_matrix",
-    "gps_nominal",
     "ins_information",
-    "inverse_diagonal_blocks",
-    "law_study",
     "los_nlos",
     "los_nlos_information",
     "mobile_bounds",
@@ -96,52 +86,61 @@ __all__ = [
     "random_network",
     "read_mobile",
     "read_network",
-    "read_yuma",
     "rho_disk",
     "rho_square",
     "rho_torus",
-    "run_filter",
-    "run_sweep",
     "schur_complement",
-    "summarize",
     "write_mobile",
     "write_network",
-    "write_yuma",
 ]
 
+# Names that lived at the top level in 0.1 and now belong to a subpackage.
+_MOVED = {
+    "Almanac": "crlb.gnss",
+    "read_yuma": "crlb.gnss",
+    "write_yuma": "crlb.gnss",
+    "gps_nominal": "crlb.gnss",
+    "galileo_nominal": "crlb.gnss",
+    "DesignProblem": "crlb.design",
+    "DesignResult": "crlb.design",
+    "Scenario": "crlb.vehicular",
+    "Simulation": "crlb.vehicular",
+    "FilterSettings": "crlb.vehicular",
+    "FilterResult": "crlb.vehicular",
+    "run_filter": "crlb.vehicular",
+    "run_sweep": "crlb.sweep",
+    "summarize": "crlb.sweep",
+    "law_study": "crlb.scaling",
+    "anchor_law_task": "crlb.scaling",
+    "agent_law_task": "crlb.scaling",
+    "inverse_diagonal_blocks": "crlb.linalg",
+    "block_tridiagonal_bounds": "crlb.mobile",
+}
 
-_FILTER_NAMES = ("FilterSettings", "FilterResult", "run_filter")
-_MOBILE_NAMES = (
-    "MobileBounds",
-    "block_tridiagonal_bounds",
-    "ins_information",
-    "mobile_bounds",
-    "mobile_fisher",
-    "read_mobile",
-    "write_mobile",
+
+_SUBPACKAGES = (
+    "cli",
+    "design",
+    "gnss",
+    "linalg",
+    "paper",
+    "plotting",
+    "scaling",
+    "sweep",
+    "symbolic",
+    "vehicular",
 )
 
 
 def __getattr__(name: str):
-    # numba-compiled modules load on first use, so that `import crlb` stays light
-    if name == "inverse_diagonal_blocks":
-        from .selinv import inverse_diagonal_blocks
+    # subpackages load on first use (``crlb.gnss.read_yuma(...)`` works after ``import crlb``)
+    if name in _SUBPACKAGES:
+        import importlib
 
-        return inverse_diagonal_blocks
-    if name in _FILTER_NAMES:
-        from . import filter as _filter
-
-        return getattr(_filter, name)
-    if name in ("run_sweep", "summarize", "SweepError"):
-        from . import sweep
-
-        return getattr(sweep, name)
-    if name in ("law_study", "anchor_law_task", "agent_law_task"):
-        from . import montecarlo
-
-        return getattr(montecarlo, name)
-    if name in _MOBILE_NAMES:
-        from . import mobile
-
-        return getattr(mobile, name)
+        return importlib.import_module(f"{__name__}.{name}")
+    where = _MOVED.get(name)
+    if where is not None:
+        raise AttributeError(
+            f"crlb.{name} moved to {where}.{name} in crlb 0.2: use `from {where} import {name}`"
+        )
     raise AttributeError(f"module 'crlb' has no attribute {name!r}")

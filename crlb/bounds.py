@@ -4,7 +4,7 @@ The CRLB of agent k is the block ``[F^{-1}]_{kk}``; its RMSE bound is
 ``sqrt(trace)`` and the network total is ``trace(F^{-1})``. Nothing here forms
 a dense inverse: the dense path factors ``F`` once (Cholesky, after scaling to
 a unit diagonal) and solves for the agents' columns only; the sparse path uses
-the selected inversion of :mod:`crlb.selinv`.
+the selected inversion of :mod:`crlb.linalg`.
 
 A singular F is normal for an under-anchored network. The agents it touches
 are found from the null space (an agent is not localizable when a null vector
@@ -39,8 +39,9 @@ import scipy.linalg as la
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from ._json import json_label, json_ready
-from ._validate import fraction
+from crlb._lib.jsonio import json_label, json_ready
+from crlb._lib.validate import fraction
+
 from .errors import InvalidParameterError, NotLocalizableError
 
 __all__ = ["PositionBounds", "network_bounds", "position_bounds"]
@@ -182,7 +183,7 @@ def position_bounds(
     """
     fraction("rtol", rtol, interval="(0, 1)")
     if sp.issparse(F):
-        from .selinv import inverse_diagonal_blocks
+        from crlb.linalg import inverse_diagonal_blocks
 
         _check_square(F, F.shape[0])
         blocks = _blocks(F.shape[0], dim)

@@ -6,14 +6,19 @@ file line), so a user can fix the input without reading the source.
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Sequence
+from collections.abc import Hashable, Mapping, Sequence
+from typing import Any
 
 __all__ = [
+    "AlmanacFormatError",
     "CrlbError",
     "InvalidNetworkError",
     "InvalidParameterError",
     "IrregularDensityError",
+    "LawNotApplicableError",
     "NotLocalizableError",
+    "SweepError",
+    "SweepStoreWarning",
 ]
 
 
@@ -57,3 +62,70 @@ class NotLocalizableError(CrlbError):
         if detail:
             msg += f"; {detail}"
         super().__init__(msg)
+
+
+class LawNotApplicableError(CrlbError):
+    """An asymptotic law is outside its domain: its expression is not a valid information matrix.
+
+    Attributes
+    ----------
+    condition : str
+        The violated condition, e.g. ``"rho (N + M) >= N + 1"``.
+    values : dict
+        The numbers that violate it.
+    """
+
+    def __init__(self, message: str, *, condition: str, values: dict) -> None:
+        self.condition = condition
+        self.values = dict(values)
+        super().__init__(message)
+
+
+class SweepError(CrlbError):
+    """A sweep task failed (or returned an invalid result), or its backend did.
+
+    Attributes
+    ----------
+    params : dict or None
+        Grid point of the failing unit (None if the backend failed).
+    replicate : int or None
+        Replicate index of the failing unit.
+    seed : numpy.random.SeedSequence or None
+        Seed of the failing unit: ``task(params, np.random.default_rng(seed))``
+        reproduces the failure in-process.
+    """
+
+    def __init__(
+        self,
+        msg: str,
+        *,
+        params: Mapping[str, Any] | None = None,
+        replicate: int | None = None,
+        seed: Any = None,
+    ) -> None:
+        super().__init__(msg)
+        self.params = params
+        self.replicate = replicate
+        self.seed = seed
+
+
+class AlmanacFormatError(InvalidParameterError):
+    """A YUMA almanac file is malformed.
+
+    Attributes
+    ----------
+    source : str
+        The file name, or ``"<text>"`` when the almanac was given as a string.
+    line : int or None
+        The 1-based line number of the problem (``None`` for an empty file).
+    """
+
+    def __init__(self, source: str, line: int | None, message: str) -> None:
+        self.source = source
+        self.line = line
+        where = f"{source}, line {line}" if line is not None else source
+        super().__init__(f"{where}: {message}")
+
+
+class SweepStoreWarning(UserWarning):
+    """A file of a sweep store was unreadable and its units are computed again."""

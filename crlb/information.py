@@ -43,8 +43,9 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crlb.errors import CrlbError, InvalidParameterError, IrregularDensityError
 from crlb.noise import Gaussian, Mixture, NoiseModel
+
+from .errors import CrlbError, InvalidParameterError, IrregularDensityError
 
 __all__ = ["fisher_information", "los_nlos_information"]
 

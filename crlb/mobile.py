@@ -30,7 +30,7 @@ puts ``2/sigma^2`` on every diagonal block; ``paper_checks/check_mobile.py``
 documents both errata.)
 
 Two bounds per agent and step, both computed by the block-tridiagonal
-recursions of :mod:`crlb.blocktridiag` in ``O(T (dN)^3)`` time and
+recursions of :mod:`crlb.linalg` in ``O(T (dN)^3)`` time and
 ``O(T (dN)^2)`` memory:
 
 - the full (smoothing) CRLB, the diagonal blocks of ``F^{-1}``: all
@@ -86,9 +86,9 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
-from ._json import json_label, json_ready
-from ._validate import fraction, integer, is_real, real
-from .blocktridiag import (
+from crlb._lib.jsonio import json_label, json_ready
+from crlb._lib.validate import fraction, integer, is_real, real
+from crlb.linalg._blocktridiag import (
     _as_blocks,
     _as_coupling,
     _backward,
@@ -96,6 +96,7 @@ from .blocktridiag import (
     _forward,
     _marginals,
 )
+
 from .errors import InvalidNetworkError, InvalidParameterError
 from .fisher import links_fisher
 from .network import Links, extract_links, network_from_data, read_json
@@ -115,7 +116,7 @@ __all__ = [
 
 
 def _positive(name: str, value, unit: str, *, allow_inf: bool) -> float:
-    """:func:`crlb._validate.real` with ``minimum=0``, in the words this module has always used."""
+    """:func:`crlb._lib.validate.real` with ``minimum=0``, in the words this module has always used."""
     try:
         return real(name, value, unit=unit, minimum=0.0, allow_inf=allow_inf)
     except InvalidParameterError:
@@ -400,7 +401,7 @@ def block_tridiagonal_bounds(
         Information of the link between consecutive steps [1/m^2]:
         ``1/sigma_displacement^2`` for the INS; ``F``'s off-diagonal block is
         minus this and each link adds it to both diagonal blocks it joins
-        (see :mod:`crlb.blocktridiag`).
+        (see :mod:`crlb.linalg`).
     dim : int
         Coordinates per agent ``d``.
     agents : sequence, optional

@@ -61,7 +61,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
-from ._validate import integer, positive
+from crlb._lib.validate import integer, positive
+
 from .errors import InvalidNetworkError, InvalidParameterError
 from .measurements import Modality, default_modalities
 

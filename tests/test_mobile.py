@@ -1,4 +1,4 @@
-"""Tests of crlb.mobile and crlb.blocktridiag: the mobile CRLB (paper Section V, Appendix C).
+"""Tests of crlb.mobile and crlb.linalg: the mobile CRLB (paper Section V, Appendix C).
 
 Independent routes:
 - F_INS against J^T J / sigma^2 built from the dense difference matrix, and against
@@ -25,13 +25,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from crlb import Gaussian, fisher_matrix, position_bounds
-from crlb.blocktridiag import (
+from crlb.errors import InvalidNetworkError, InvalidParameterError
+from crlb.linalg import (
     block_tridiagonal_matrix,
     filtered_information,
     marginal_covariances,
     smoothed_information,
 )
-from crlb.errors import InvalidNetworkError, InvalidParameterError
 from crlb.mobile import (
     MobileBounds,
     block_tridiagonal_bounds,
@@ -816,7 +816,7 @@ def test_benchmark_blocks_are_real_fisher_matrices():
 
 
 def test_paper_check_quick():
-    from paper_checks.check_mobile import main
+    from crlb.paper.checks.check_mobile import main
 
     r = main(quick=True)
     assert r.passed
@@ -826,7 +826,7 @@ def test_paper_check_quick():
 
 
 def test_figure_quick(tmp_path):
-    from figures.fig_mobile_bounds import main
+    from crlb.paper.figures.fig_mobile_bounds import main
 
     paths = main(tmp_path, quick=True)
     assert {p.suffix for p in paths} == {".png", ".pdf"}

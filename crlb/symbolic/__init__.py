@@ -5,7 +5,7 @@ numeric versions; :mod:`crlb.symbolic.noise` holds the noise densities and the
 integrands of the Fisher information scalar :math:`g(p)` of Theorem 1.
 """
 
-from crlb.symbolic.noise import (
+from .noise import (
     alpha,
     alpha_derivative_limit,
     exgaussian_density,
@@ -40,16 +40,16 @@ __all__ = [
 # The symbolic geometry matrix, the derivations of the paper's results, and the
 # registry behind ``crlb derive`` (``derive`` the function shadows the module of
 # the same name; import from ``crlb.symbolic.derive`` for its other names).
-from crlb.symbolic.derive import THEOREMS, Derivation, derive
-from crlb.symbolic.geometry import (
+from .derive import THEOREMS, Derivation, derive
+from .geometry import (
     angle_symbols,
     geometry_matrix,
     lambdify_geometry,
     paper_geometry_matrix,
     position_symbols,
 )
-from crlb.symbolic.ins import derive_ins, ins_information, paper_ins_information
-from crlb.symbolic.laws import (
+from .ins import derive_ins, ins_information, paper_ins_information
+from .laws import (
     angle_expectation,
     angle_moment,
     derive_agent_law,
@@ -57,11 +57,7 @@ from crlb.symbolic.laws import (
     exact_agent_increment,
     paper_agent_increment,
 )
-from crlb.symbolic.separation import (
-    derive_separation,
-    independent_expectation,
-    mixture_information_limit,
-)
+from .separation import derive_separation, independent_expectation, mixture_information_limit
 
 __all__ += [
     "THEOREMS",

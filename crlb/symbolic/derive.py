@@ -13,7 +13,7 @@ printer) or :meth:`Derivation.latex`:
 Appendix C's F_INS, as written: 2/sigma^2 on every diagonal block
 
 :func:`symbolic_row` turns a comparison of the paper's expression with the
-derived one into a :class:`crlb.checks.Row` of kind ``"symbolic"``: exact
+derived one into a :class:`crlb.paper.Row` of kind ``"symbolic"``: exact
 symbolic equality gives gap 0; otherwise both sides are evaluated at a stated
 sample point and the row is an ``ERRATUM`` (with the note saying which step
 differs) or a ``FAIL``.
@@ -29,8 +29,8 @@ from typing import Any
 
 import sympy as sp
 
-from crlb.checks import Row
 from crlb.errors import InvalidParameterError
+from crlb.paper import Row
 
 __all__ = ["THEOREMS", "Derivation", "derive", "eq", "symbolic_row"]
 
@@ -251,7 +251,7 @@ def symbolic_row(
 
     Returns
     -------
-    crlb.checks.Row
+    crlb.paper.Row
         ``kind="symbolic"``, ``tol=0``. Equal expressions: ``paper == exact``
         and ``PASS``.
 

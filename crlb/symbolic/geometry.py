@@ -45,7 +45,7 @@ import numpy as np
 import sympy as sp
 from numpy.typing import ArrayLike, NDArray
 
-from crlb._validate import integer
+from crlb._lib.validate import integer
 from crlb.errors import InvalidNetworkError, InvalidParameterError
 from crlb.network import Links, agents, extract_links
 

@@ -29,11 +29,12 @@ import functools
 
 import sympy as sp
 
-from crlb._validate import integer
+from crlb._lib.validate import integer
 from crlb.errors import InvalidParameterError
 from crlb.symbolic import noise as symnoise
-from crlb.symbolic.derive import Derivation, eq
-from crlb.symbolic.separation import E, expectation_steps, independent_expectation
+
+from .derive import Derivation, eq
+from .separation import E, expectation_steps, independent_expectation
 
 __all__ = ["derive_ins", "ins_information", "ins_symbols", "paper_ins_information"]
 

@@ -41,11 +41,12 @@ from collections.abc import Sequence
 import networkx as nx
 import sympy as sp
 
-from crlb._validate import integer
+from crlb._lib.validate import integer
 from crlb.errors import InvalidParameterError
-from crlb.symbolic.derive import Derivation, eq
-from crlb.symbolic.geometry import angle_symbols, geometry_matrix
-from crlb.symbolic.separation import E, independent_expectation
+
+from .derive import Derivation, eq
+from .geometry import angle_symbols, geometry_matrix
+from .separation import E, independent_expectation
 
 __all__ = [
     "A",

@@ -40,11 +40,12 @@ from collections.abc import Callable, Hashable, Sequence
 import networkx as nx
 import sympy as sp
 
-from crlb._validate import integer
+from crlb._lib.validate import integer
 from crlb.errors import InvalidParameterError
 from crlb.symbolic import noise as symnoise
-from crlb.symbolic.derive import Derivation, eq
-from crlb.symbolic.geometry import geometry_matrix, link_functions, position_symbols
+
+from .derive import Derivation, eq
+from .geometry import geometry_matrix, link_functions, position_symbols
 
 __all__ = [
     "E",

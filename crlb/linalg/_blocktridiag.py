@@ -1,0 +1,401 @@
+r"""Information recursions on a block-tridiagonal Fisher matrix (the mobile CRLB's linear algebra).
+
+The Fisher matrix of ``T`` time steps of ``n`` unknowns each, observed at every
+step and linked from one step to the next by a random-walk measurement, is
+block tridiagonal:
+
+.. math::
+
+    F = \operatorname{blockdiag}(G_1, \dots, G_T)
+        + \sum_{t=1}^{T-1} \begin{bmatrix} Q_t & -Q_t \\ -Q_t & Q_t \end{bmatrix}_{(t, t+1)},
+
+where ``G_t`` (``n x n``, positive semidefinite, possibly singular) is the
+information of the measurements taken at step ``t`` and ``Q_t`` (positive
+definite, e.g. ``I / sigma^2`` for the INS link of paper Section V) is the
+information of the link between steps ``t`` and ``t + 1``. This module never
+forms the ``(nT x nT)`` matrix; everything is ``O(T n^3)`` time and
+``O(T n^2)`` memory.
+
+Passing information through a link
+    Information ``M`` on one end of a link with information ``Q`` becomes, on
+    the other end (eliminate the first end, a Schur complement),
+
+    .. math:: Q - Q (M + Q)^{-1} Q = Q (M + Q)^{-1} M,
+
+    which needs only the Cholesky factor of ``M + Q``: positive definite even
+    when ``M`` is singular, so no singular matrix is ever inverted. The right
+    form has no cancellation: a null vector ``v`` of ``M`` gives exactly
+    ``Q (M + Q)^{-1} M v = 0`` up to the rounding of ``M`` itself.
+
+Filtering (:func:`filtered_information`)
+    ``Y_1 = G_1`` and ``Y_t = G_t + Q_{t-1} (Y_{t-1} + Q_{t-1})^{-1} Y_{t-1}``:
+    the information about the state at step ``t`` from the data up to ``t``.
+    ``Y_t^{-1}`` is the diagonal block ``t`` of the inverse of ``F`` restricted
+    to steps ``1..t`` and data up to ``t`` (the paper's "causal" CRLB).
+
+Smoothing (:func:`smoothed_information`)
+    With the backward messages ``Z_T = 0``,
+    ``Z_t = Q_t (M_{t+1} + Q_t)^{-1} M_{t+1}``, ``M_{t+1} = G_{t+1} + Z_{t+1}``
+    (the information about step ``t`` from the data after ``t``), the Schur
+    complement of ``F`` onto block ``t`` is ``J_t = Y_t + Z_t`` and
+    ``J_t^{-1} = [F^{-1}]_{tt}`` (the "full" CRLB). Eliminating the past and the
+    future of ``t`` are two Schur complements with positive definite pivots, so
+    ``J_t`` is exact even when ``F`` is singular: a coordinate is identifiable
+    from ``F`` exactly when it is from ``J_t``.
+
+Marginal covariances (:func:`marginal_covariances`)
+    The ``d x d`` agent blocks of ``Y_t^{-1}`` (or ``J_t^{-1}``), batched over
+    ``t``, with ``inf`` for agents that are not identifiable.
+
+Examples
+--------
+One scalar state observed at step 1 only (information 1), then carried by two
+random-walk links of information 1 each: the variance grows by 1 per step when
+filtering, and the smoother sees the same data, so both agree at the last step.
+
+>>> import numpy as np
+>>> G = np.zeros((3, 1, 1)); G[0] = 1.0
+>>> Y = filtered_information(G, 1.0)
+>>> 1 / Y[:, 0, 0]
+array([1., 2., 3.])
+>>> J = smoothed_information(G, 1.0)
+>>> 1 / J[:, 0, 0]
+array([1., 2., 3.])
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import lapack
+
+from crlb._lib.validate import fraction
+from crlb.bounds import position_bounds
+from crlb.errors import InvalidParameterError
+
+__all__ = [
+    "block_tridiagonal_matrix",
+    "filtered_information",
+    "marginal_covariances",
+    "smoothed_information",
+]
+
+# Steps per chunk of the batched Cholesky in marginal_covariances: 256 blocks of
+# 64 x 64 doubles are 8 MB, small next to the (T, n, n) stacks.
+_CHUNK = 256
+
+
+def _as_blocks(blocks: ArrayLike, name: str = "blocks") -> NDArray[np.float64]:
+    G = np.asarray(blocks, dtype=float)
+    if G.ndim != 3 or G.shape[1] != G.shape[2] or G.shape[0] < 1 or G.shape[1] < 1:
+        raise InvalidParameterError(
+            f"{name} must have shape (T, n, n) with T, n >= 1, got {np.shape(blocks)}"
+        )
+    if not np.all(np.isfinite(G)):
+        t = int(np.flatnonzero(~np.all(np.isfinite(G), axis=(1, 2)))[0])
+        raise InvalidParameterError(f"{name}[{t}] (step t = {t + 1}) has non-finite entries")
+    return G
+
+
+def _as_coupling(coupling: ArrayLike, T: int, n: int) -> NDArray[np.float64]:
+    """Link informations as per-link scalars (T-1,) or blocks (T-1, n, n)."""
+    Q = np.asarray(coupling, dtype=float)
+    if Q.ndim == 0:
+        Q = np.full(T - 1, float(Q))
+    if Q.shape == (T - 1,):
+        bad = np.flatnonzero(~(np.isfinite(Q) & (Q >= 0)))
+        if bad.size:
+            i = int(bad[0])
+            raise InvalidParameterError(
+                f"coupling[{i}] (link between steps t = {i + 1} and {i + 2}) must be a finite "
+                f"information >= 0 [1/m^2], got {Q[i]!r}"
+            )
+        return Q
+    if Q.shape == (T - 1, n, n):
+        if not np.all(np.isfinite(Q)):
+            raise InvalidParameterError("coupling blocks have non-finite entries")
+        for i in range(T - 1):
+            asym = np.max(np.abs(Q[i] - Q[i].T))
+            if asym > 1e-12 * np.max(np.abs(Q[i])):  # rounding level of a symmetric assembly
+                raise InvalidParameterError(
+                    f"coupling[{i}] is not symmetric (max |Q - Q^T| = {asym:.3g})"
+                )
+            _, info = lapack.dpotrf(Q[i], lower=1)
+            if info != 0:
+                raise InvalidParameterError(
+                    f"coupling[{i}] (link between steps t = {i + 1} and {i + 2}) must be "
+                    "positive definite"
+                )
+        return Q
+    raise InvalidParameterError(
+        f"coupling must be a scalar, an array of shape (T-1,) = ({T - 1},) or blocks of shape "
+        f"(T-1, n, n) = ({T - 1}, {n}, {n}); got shape {Q.shape}"
+    )
+
+
+def _through_link(M: NDArray[np.float64], Q, step: int) -> NDArray[np.float64]:
+    """``Q (M + Q)^{-1} M``: information ``M`` carried through a link of information ``Q``.
+
+    ``Q`` is a scalar (``Q I``) or an ``n x n`` block. The Cholesky factor of
+    ``M + Q`` is inverted as a triangular matrix and applied by matrix
+    products, which for the block sizes of interest (n ~ 64) is several times
+    faster than LAPACK's triangular solves.
+    """
+    scalar = np.ndim(Q) == 0
+    if scalar and Q == 0.0:
+        return np.zeros_like(M)
+    if scalar:
+        C = M.copy()
+        C.flat[:: M.shape[0] + 1] += Q
+    else:
+        C = M + Q
+    c, info = lapack.dpotrf(C, lower=1, clean=1, overwrite_a=1)
+    if info == 0:
+        Linv, info = lapack.dtrtri(c, lower=1, overwrite_c=1)
+    if info != 0:
+        raise InvalidParameterError(
+            f"the information at step t = {step} is not positive semidefinite "
+            "(Cholesky of information + link information failed)"
+        )
+    X = Linv.T @ (Linv @ M)  # (M + Q)^{-1} M
+    P = Q * X if scalar else Q @ X
+    return 0.5 * (P + P.T)
+
+
+def _link(Q: NDArray[np.float64], i: int):
+    return float(Q[i]) if Q.ndim == 1 else Q[i]
+
+
+def filtered_information(blocks: ArrayLike, coupling: ArrayLike) -> NDArray[np.float64]:
+    r"""Information about each step's state from the data up to that step (forward recursion).
+
+    Parameters
+    ----------
+    blocks : array_like, shape (T, n, n)
+        ``G_t``: information of the measurements at step ``t`` (symmetric
+        positive semidefinite, may be singular) [1/m^2].
+    coupling : float, array of shape (T-1,), or array of shape (T-1, n, n)
+        ``Q_t``: information of the random-walk link between steps ``t`` and
+        ``t + 1`` [1/m^2]; a scalar ``q`` means ``q I`` (``q = 0`` cuts the
+        link). Blocks must be positive definite.
+
+    Returns
+    -------
+    ndarray, shape (T, n, n)
+        ``Y_t = G_t + Q_{t-1} (Y_{t-1} + Q_{t-1})^{-1} Y_{t-1}``, ``Y_1 = G_1``.
+
+    Raises
+    ------
+    InvalidParameterError
+        Wrong shapes, non-finite entries, a negative link information, or
+        information that is not positive semidefinite.
+
+    Notes
+    -----
+    ``Y_t^{-1}`` equals the last diagonal block of the inverse of the Fisher
+    matrix of steps ``1..t`` built from the measurements up to ``t`` (the
+    paper's causal CRLB, Section VI). Cost: one ``n x n`` Cholesky factor,
+    one triangular inverse and three products per step.
+    """
+    G = _as_blocks(blocks)
+    return _forward(G, _as_coupling(coupling, G.shape[0], G.shape[1]))
+
+
+def _forward(G: NDArray[np.float64], Q: NDArray[np.float64]) -> NDArray[np.float64]:
+    Y = np.empty_like(G)
+    Y[0] = G[0]
+    for t in range(1, G.shape[0]):
+        Y[t] = G[t] + _through_link(Y[t - 1], _link(Q, t - 1), t)
+    return Y
+
+
+def smoothed_information(
+    blocks: ArrayLike,
+    coupling: ArrayLike,
+    filtered: NDArray[np.float64] | None = None,
+    *,
+    overwrite_filtered: bool = False,
+) -> NDArray[np.float64]:
+    r"""Information about each step's state from all the data (forward-backward recursion).
+
+    Parameters
+    ----------
+    blocks, coupling
+        As in :func:`filtered_information`.
+    filtered : ndarray, shape (T, n, n), optional
+        The output of :func:`filtered_information` for the same input, if
+        already computed.
+    overwrite_filtered : bool
+        Write the result into ``filtered`` (saves one ``(T, n, n)`` array).
+
+    Returns
+    -------
+    ndarray, shape (T, n, n)
+        ``J_t = Y_t + Z_t``, the Schur complement of ``F`` onto block ``t``:
+        ``J_t^{-1} = [F^{-1}]_{tt}``.
+
+    Notes
+    -----
+    The backward message ``Z_t`` (information about step ``t`` from the data
+    after ``t``) obeys ``Z_T = 0`` and
+    ``Z_t = Q_t (G_{t+1} + Z_{t+1} + Q_t)^{-1} (G_{t+1} + Z_{t+1})``, the mirror
+    image of the forward recursion; ``Y_t`` already holds ``G_t`` and the past.
+    """
+    G = _as_blocks(blocks)
+    Q = _as_coupling(coupling, G.shape[0], G.shape[1])
+    if filtered is None:
+        return _backward(G, Q, _forward(G, Q), overwrite=True)
+    Y = np.asarray(filtered)
+    if Y.shape != G.shape:
+        raise InvalidParameterError(f"filtered must have shape {G.shape}, got {Y.shape}")
+    return _backward(G, Q, Y, overwrite=overwrite_filtered)
+
+
+def _backward(
+    G: NDArray[np.float64], Q: NDArray[np.float64], Y: NDArray[np.float64], *, overwrite: bool
+) -> NDArray[np.float64]:
+    T, n, _ = G.shape
+    J = Y if overwrite else np.empty_like(G)
+    J[T - 1] = Y[T - 1]
+    Z = np.zeros((n, n))
+    for t in range(T - 2, -1, -1):
+        Z = _through_link(G[t + 1] + Z, _link(Q, t), t + 2)
+        J[t] = Y[t] + Z
+    return J
+
+
+def marginal_covariances(
+    information: ArrayLike, dim: int, *, rtol: float = 1e-10
+) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
+    r"""Per-agent ``d x d`` blocks of the inverse of each step's information, batched over steps.
+
+    Parameters
+    ----------
+    information : array_like, shape (T, n, n)
+        Symmetric positive semidefinite information matrices in the paper's
+        per-step ordering ``[x_1..x_N, y_1..y_N(, z_1..z_N)]`` (``n = d N``).
+    dim : int
+        Coordinates per agent ``d``.
+    rtol : float
+        Relative tolerance of :func:`crlb.position_bounds` (a pivot, or an
+        eigenvalue, of the unit-diagonal matrix below ``rtol`` counts as zero).
+
+    Returns
+    -------
+    covariance : ndarray, shape (T, N, d, d)
+        ``[Y_t^{-1}]_{kk}`` [m^2]; ``inf`` where agent ``k`` is not identifiable.
+    localizable : ndarray of bool, shape (T, N)
+
+    Notes
+    -----
+    The stack is factored by one batched ``np.linalg.cholesky`` per chunk of
+    steps. A step is accepted when every diagonal entry is positive and every
+    squared pivot of the unit-diagonal scaled matrix (``L_ii^2 / A_ii``)
+    exceeds ``rtol`` (the acceptance test of :func:`crlb.position_bounds`);
+    its covariance is ``L^{-T} L^{-1}`` restricted to the agents' blocks. Only the remaining
+    steps go through the singular-safe path
+    ``position_bounds(..., allow_singular=True)`` (null space by ``eigh``), so
+    both paths give the same answer as the static core.
+    """
+    Y = _as_blocks(information, "information")
+    n = Y.shape[1]
+    if dim not in (1, 2, 3) or n % dim:
+        raise InvalidParameterError(
+            f"information blocks have {n} rows, not a multiple of dim={dim}"
+        )
+    fraction("rtol", rtol, interval="(0, 1)")
+    return _marginals(Y, dim, rtol)
+
+
+def _marginals(Y: NDArray[np.float64], dim: int, rtol: float):
+    T, n, _ = Y.shape
+    N = n // dim
+    cov = np.empty((T, N, dim, dim))
+    ok = np.zeros((T, N), dtype=bool)
+    for s0 in range(0, T, _CHUNK):
+        A = Y[s0 : s0 + _CHUNK]
+        diag = np.diagonal(A, axis1=1, axis2=2)
+        good = np.all(diag > 0, axis=1)
+        L = _batched_cholesky(A, good)
+        # Pivots of the unit-diagonal matrix D^-1/2 A D^-1/2 (D = diag A) are the
+        # pivots of A divided by diag(A): the test of position_bounds, without
+        # forming the scaled matrix (Cholesky commutes with diagonal scaling).
+        piv = np.diagonal(L, axis1=1, axis2=2) ** 2 / np.where(diag > 0, diag, 1.0)
+        good &= np.all(piv > rtol, axis=1)
+        for i in np.flatnonzero(good):
+            L[i], info = lapack.dtrtri(L[i], lower=1, overwrite_c=1)
+            good[i] = info == 0
+        g = np.flatnonzero(good)
+        # A^{-1} = L^{-T} L^{-1}; column a N + k of L^{-1} is coordinate a of agent k
+        W = L[g].reshape(g.size, n, dim, N)
+        cov[s0 + g] = np.einsum("sjak,sjbk->skab", W, W)
+        ok[s0 + g] = True
+        for i in np.flatnonzero(~good):
+            pb = position_bounds(A[i], dim=dim, allow_singular=True, rtol=rtol)
+            cov[s0 + i] = pb.covariance
+            ok[s0 + i] = pb.localizable
+    return cov, ok
+
+
+def _batched_cholesky(A: NDArray[np.float64], good: NDArray[np.bool_]) -> NDArray[np.float64]:
+    """Lower Cholesky factors of ``A[good]`` (zeros elsewhere); clears ``good`` where one fails."""
+    L = np.zeros_like(A)
+    idx = np.flatnonzero(good)
+    try:
+        L[idx] = np.linalg.cholesky(A[idx])
+    except np.linalg.LinAlgError:  # some matrix is not positive definite: find which
+        for i in idx:
+            try:
+                L[i] = np.linalg.cholesky(A[i])
+            except np.linalg.LinAlgError:
+                good[i] = False
+    return L
+
+
+def block_tridiagonal_matrix(blocks: ArrayLike, coupling: ArrayLike) -> sp.csr_array:
+    r"""The whole Fisher matrix ``F`` (sparse) of :func:`filtered_information`'s model.
+
+    Parameters
+    ----------
+    blocks, coupling
+        As in :func:`filtered_information`.
+
+    Returns
+    -------
+    scipy.sparse.csr_array, shape (T n, T n)
+        ``blockdiag(G_t)`` plus ``Q_t`` on the diagonal blocks ``t`` and
+        ``t + 1`` and ``-Q_t`` on the off-diagonal blocks of each link.
+
+    Examples
+    --------
+    >>> block_tridiagonal_matrix(np.zeros((3, 1, 1)), 2.0).toarray()
+    array([[ 2., -2.,  0.],
+           [-2.,  4., -2.],
+           [ 0., -2.,  2.]])
+    """
+    G = _as_blocks(blocks)
+    T, n, _ = G.shape
+    Q = _as_coupling(coupling, T, n)
+    F = sp.block_diag(list(G), format="csr")
+    if T > 1:
+        if Q.ndim == 1:
+            Qb = [q * sp.eye_array(n) for q in Q]
+        else:
+            Qb = [sp.csr_array(q) for q in Q]
+        F = F + _link_matrix(Qb, T, n)
+    return sp.csr_array(F)
+
+
+def _link_matrix(Qb: list, T: int, n: int) -> sp.csr_array:
+    """Sum over links of ``[[Q, -Q], [-Q, Q]]`` placed at steps (t, t + 1)."""
+    rows, cols, vals = [], [], []
+    for t, q in enumerate(Qb):
+        c = sp.coo_array(q)
+        for a, b, sign in ((t, t, 1.0), (t + 1, t + 1, 1.0), (t, t + 1, -1.0), (t + 1, t, -1.0)):
+            rows.append(c.row + a * n)
+            cols.append(c.col + b * n)
+            vals.append(sign * c.data)
+    return sp.coo_array(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(T * n, T * n)
+    ).tocsr()

@@ -1,0 +1,635 @@
+"""Noise densities of range (or angle) measurements: LOS, NLOS and their mixture.
+
+A measurement is ``theta = f(u) + n``; the noise ``n`` is drawn from a LOS density
+with probability ``alpha`` and from an NLOS density otherwise (Section II of the
+paper). This module holds the densities as small frozen (hashable) dataclasses:
+
+* :class:`Gaussian` -- LOS thermal noise :math:`\\mathcal N(\\mu, \\sigma^2)`.
+* :class:`ExGaussian` -- the paper's NLOS model: a Gaussian plus an independent
+  exponential excess delay of mean ``tau``.
+* :class:`Mixture` and :func:`los_nlos` -- ``alpha * LOS + (1 - alpha) * NLOS``.
+* :class:`Exponential` and :class:`Uniform` -- irregular densities (a jump in the
+  density), which Theorem 1 excludes; :mod:`crlb.information` refuses them.
+
+Every model has ``pdf``, ``logpdf`` and ``score`` (:math:`\\partial_n \\ln p(n)`),
+vectorized over numpy arrays, ``sample(size, rng=None)``, the properties ``mean``,
+``var`` and ``support``, and ``regularity()``, which returns ``None`` for a density
+meeting the assumptions of Theorem 1 or the violated condition as a sentence.
+
+>>> from crlb.noise import Gaussian, ExGaussian, los_nlos
+>>> p = los_nlos(0.7, Gaussian(1.0), ExGaussian(1.0, tau=3.0))
+>>> round(p.mean, 12), round(p.var, 12)   # 0.3 * 3 and 0.7 * 1 + 0.3 * (10 + 9) - 0.9**2
+(0.9, 5.59)
+>>> p.regularity() is None
+True
+>>> float(p.score(0.0)) > 0   # LOS score is 0 at n = 0; the NLOS density still rises
+True
+
+Densities are evaluated in log space (the ex-Gaussian through ``log_ndtr`` and
+``erfcx``, mixtures through ``logsumexp`` and responsibilities), so ``logpdf`` and
+``score`` stay finite and accurate far in both tails where ``pdf`` underflows.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.special import erfcx, log_ndtr
+
+from crlb._lib.validate import fraction, real
+from crlb.errors import InvalidParameterError
+
+__all__ = [
+    "ExGaussian",
+    "Exponential",
+    "Gaussian",
+    "Mixture",
+    "NoiseModel",
+    "Uniform",
+    "los_nlos",
+]
+
+_LOG_SQRT_2PI = 0.5 * math.log(2.0 * math.pi)
+_SQRT2 = math.sqrt(2.0)
+_SQRT_2_OVER_PI = math.sqrt(2.0 / math.pi)
+
+# Quadrature breakpoints, in units of a component's scale (see quadrature_points):
+# fine near the centre, graded in the tails. A Gaussian term beyond 38 sigma is
+# below exp(-722) and an exponential tail beyond 45 tau below exp(-45) = 3e-20.
+_GAUSS_OFFSETS = np.array(
+    [0, 0.5, 1, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5, 5.5, 6, 7, 8, 9, 10, 12, 14, 17, 20, 25, 30, 38],
+    dtype=float,
+)
+_GAUSS_OFFSETS = np.concatenate([-_GAUSS_OFFSETS[:0:-1], _GAUSS_OFFSETS])
+_EXP_OFFSETS = np.array(
+    [0.25, 0.5, 1, 1.5, 2, 3, 4, 5, 6, 8, 10, 12, 15, 19, 24, 30, 37, 45], dtype=float
+)
+
+
+def _as_array(n: ArrayLike) -> NDArray[np.float64]:
+    return np.asarray(n, dtype=float)
+
+
+def _finish(out: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Return a numpy scalar for 0-d input, the array otherwise."""
+    return out[()] if out.ndim == 0 else out
+
+
+class NoiseModel(ABC):
+    """Interface of a noise density :math:`p(n)` on the real line.
+
+    Subclasses are frozen dataclasses (hashable, so :mod:`crlb.information` can
+    cache :math:`g(p)` per model). Besides the methods below they expose the
+    properties ``mean`` and ``var`` (in measurement units and units squared).
+    """
+
+    @abstractmethod
+    def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
+        """Natural log of the density at ``n`` (``-inf`` outside the support)."""
+
+    def pdf(self, n: ArrayLike) -> NDArray[np.float64]:
+        """Density at ``n``, in 1/unit; ``exp(logpdf(n))``."""
+        return np.exp(self.logpdf(n))
+
+    @abstractmethod
+    def score(self, n: ArrayLike) -> NDArray[np.float64]:
+        """Score :math:`\\partial_n \\ln p(n)` at ``n``, in 1/unit (nan where p = 0)."""
+
+    @abstractmethod
+    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
+        """Draw ``size`` independent samples (``rng`` as in ``np.random.default_rng``)."""
+
+    @property
+    @abstractmethod
+    def support(self) -> tuple[float, float]:
+        """``(lower, upper)`` end points of the support (possibly infinite)."""
+
+    @abstractmethod
+    def regularity(self) -> str | None:
+        """``None`` if the density meets the assumptions of Theorem 1.
+
+        Otherwise a sentence naming the violated condition: the density must be
+        differentiable on the whole real line (no jump at the ends of its support)
+        and take equal values at both ends of the support (limits at +-inf).
+        """
+
+    @abstractmethod
+    def quadrature_points(self) -> NDArray[np.float64]:
+        """Breakpoints from the model's scales, for panels of composite quadrature."""
+
+
+@dataclass(frozen=True)
+class Gaussian(NoiseModel):
+    """Gaussian noise :math:`\\mathcal N(\\mathrm{mean}, \\sigma^2)` (the LOS model).
+
+    Parameters
+    ----------
+    sigma : float
+        Standard deviation, in measurement units (m for ranges); > 0.
+    mean : float, default 0.0
+        Mean (bias), in measurement units.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``sigma <= 0`` or a parameter is not a finite real number.
+
+    Notes
+    -----
+    :math:`\\partial_n \\ln p(n) = -(n - \\mu)/\\sigma^2`, so
+    :math:`g(p) = E[\\mathrm{score}^2] = 1/\\sigma^2` (Theorem 1).
+
+    Examples
+    --------
+    >>> Gaussian(2.0).score(1.0)
+    np.float64(-0.25)
+    """
+
+    sigma: float
+    mean: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "sigma", real("Gaussian: sigma", self.sigma, minimum=0.0))
+        object.__setattr__(self, "mean", real("Gaussian: mean", self.mean))
+
+    def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
+        z = (_as_array(n) - self.mean) / self.sigma
+        return _finish(-0.5 * z * z - math.log(self.sigma) - _LOG_SQRT_2PI)
+
+    def score(self, n: ArrayLike) -> NDArray[np.float64]:
+        return _finish(-(_as_array(n) - self.mean) / self.sigma**2)
+
+    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
+        return np.random.default_rng(rng).normal(self.mean, self.sigma, size)
+
+    @property
+    def var(self) -> float:
+        """Variance :math:`\\sigma^2`, in unit^2."""
+        return self.sigma**2
+
+    @property
+    def support(self) -> tuple[float, float]:
+        return (-math.inf, math.inf)
+
+    def regularity(self) -> str | None:
+        return None
+
+    def quadrature_points(self) -> NDArray[np.float64]:
+        return self.mean + self.sigma * _GAUSS_OFFSETS
+
+
+@dataclass(frozen=True)
+class ExGaussian(NoiseModel):
+    """Exponentially modified Gaussian: :math:`\\mathcal N(loc, \\sigma^2)` plus an
+    independent exponential delay of mean ``tau`` (the paper's NLOS model).
+
+    The same family as ``scipy.stats.exponnorm(K=tau/sigma, loc=loc, scale=sigma)``.
+
+    Parameters
+    ----------
+    sigma : float
+        Standard deviation of the Gaussian part, in measurement units; > 0.
+    tau : float
+        Mean of the exponential excess delay, in measurement units; > 0. As
+        ``tau -> 0`` the density tends to the Gaussian: use :class:`Gaussian`.
+    loc : float, default 0.0
+        Mean of the Gaussian part, in measurement units.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``sigma <= 0``, ``tau <= 0`` or a parameter is not a finite real number.
+
+    Notes
+    -----
+    With :math:`x = n - loc` and :math:`u = x/\\sigma - \\sigma/\\tau`,
+
+    .. math::
+
+        p(n) = \\frac{1}{\\tau} e^{\\sigma^2/(2\\tau^2) - x/\\tau}\\, \\Phi(u)
+             = \\frac{1}{2\\tau} e^{-x^2/(2\\sigma^2)}\\,
+               \\mathrm{erfcx}(-u/\\sqrt 2),
+
+    evaluated with ``log_ndtr`` for :math:`u \\ge 0` (as ``scipy.stats.exponnorm``
+    does) and with the second form for :math:`u < 0`, where the first form
+    subtracts two large numbers. The score is
+
+    .. math::
+
+        \\partial_n \\ln p = -\\frac{1}{\\tau} + \\frac{1}{\\sigma}
+        \\frac{\\varphi(u)}{\\Phi(u)},
+
+    with the inverse Mills ratio :math:`\\varphi/\\Phi` computed as
+    ``exp(log phi - log_ndtr)`` for :math:`u \\ge 0` and as
+    :math:`\\sqrt{2/\\pi}/\\mathrm{erfcx}(-u/\\sqrt2)` for :math:`u < 0` (the
+    difference of logs loses all digits once :math:`u^2/2 \\gtrsim 10^{15}`). It tends
+    to :math:`-(n - loc)/\\sigma^2` on the left and to :math:`-1/\\tau` on the right.
+
+    Examples
+    --------
+    >>> p = ExGaussian(1.0, tau=2.0)
+    >>> p.mean, p.var
+    (2.0, 5.0)
+    >>> float(p.score(1e6))   # the exponential tail: -1/tau
+    -0.5
+    """
+
+    sigma: float
+    tau: float
+    loc: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "sigma", real("ExGaussian: sigma", self.sigma, minimum=0.0))
+        tau = real("ExGaussian: tau", self.tau)
+        if not tau > 0.0:
+            raise InvalidParameterError(
+                f"ExGaussian: tau must be > 0, got {self.tau!r} "
+                "(tau -> 0 is the Gaussian: use Gaussian(sigma, mean=loc))"
+            )
+        object.__setattr__(self, "tau", tau)
+        object.__setattr__(self, "loc", real("ExGaussian: loc", self.loc))
+
+    def _x_u(self, n: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        x = np.atleast_1d(_as_array(n) - self.loc)
+        return x, x / self.sigma - self.sigma / self.tau
+
+    def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
+        shape = np.shape(n)
+        x, u = self._x_u(n)
+        out = np.empty_like(u)
+        left = u < 0.0
+        right = ~left
+        with np.errstate(divide="ignore"):  # erfcx(+inf) = 0 at n = -inf: log p = -inf
+            out[left] = (
+                -math.log(2.0 * self.tau)
+                - 0.5 * (x[left] / self.sigma) ** 2
+                + np.log(erfcx(-u[left] / _SQRT2))
+            )
+        out[right] = (
+            -math.log(self.tau)
+            + 0.5 * (self.sigma / self.tau) ** 2
+            - x[right] / self.tau
+            + log_ndtr(u[right])
+        )
+        return _finish(out.reshape(shape))
+
+    def score(self, n: ArrayLike) -> NDArray[np.float64]:
+        shape = np.shape(n)
+        _, u = self._x_u(n)
+        mills = np.empty_like(u)  # inverse Mills ratio phi(u) / Phi(u)
+        left = u < 0.0
+        right = ~left
+        with np.errstate(divide="ignore"):  # u = -inf: ratio = +inf, the correct limit
+            mills[left] = _SQRT_2_OVER_PI / erfcx(-u[left] / _SQRT2)
+        ur = u[right]
+        mills[right] = np.exp(-0.5 * ur * ur - _LOG_SQRT_2PI - log_ndtr(ur))
+        return _finish((mills / self.sigma - 1.0 / self.tau).reshape(shape))
+
+    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
+        gen = np.random.default_rng(rng)
+        return gen.normal(self.loc, self.sigma, size) + gen.exponential(self.tau, size)
+
+    @property
+    def mean(self) -> float:
+        """Mean ``loc + tau``, in measurement units."""
+        return self.loc + self.tau
+
+    @property
+    def var(self) -> float:
+        """Variance ``sigma**2 + tau**2``, in unit^2."""
+        return self.sigma**2 + self.tau**2
+
+    @property
+    def support(self) -> tuple[float, float]:
+        return (-math.inf, math.inf)
+
+    def regularity(self) -> str | None:
+        return None
+
+    def quadrature_points(self) -> NDArray[np.float64]:
+        return np.concatenate(
+            [self.loc + self.sigma * _GAUSS_OFFSETS, self.loc + self.tau * _EXP_OFFSETS]
+        )
+
+
+@dataclass(frozen=True)
+class Mixture(NoiseModel):
+    """Finite mixture :math:`p = \\sum_i w_i p_i` of noise models.
+
+    Parameters
+    ----------
+    components : sequence of NoiseModel
+        Component densities (stored as a tuple).
+    weights : sequence of float
+        Mixture weights, each in [0, 1], summing to 1 within 1e-12 (stored as a
+        tuple). Components of weight 0 are ignored by every method.
+
+    Raises
+    ------
+    InvalidParameterError
+        If the lengths differ, a component is not a noise model, a weight is not
+        a finite number in [0, 1], or the weights do not sum to 1.
+
+    Notes
+    -----
+    ``logpdf`` is a log-sum-exp of :math:`\\ln w_i + \\ln p_i(n)`; the score is
+    :math:`\\sum_i r_i(n)\\, \\partial_n \\ln p_i(n)` with responsibilities
+    :math:`r_i = w_i p_i / p` computed in log space, never :math:`p'/p` with an
+    underflowing :math:`p`. A mixture is regular iff every component of positive
+    weight is.
+
+    Examples
+    --------
+    >>> m = Mixture([Gaussian(1.0), Gaussian(1.0, mean=4.0)], [0.25, 0.75])
+    >>> m.mean, m.var
+    (3.0, 4.0)
+    """
+
+    components: tuple[NoiseModel, ...]
+    weights: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        comps, weights = self.components, self.weights
+        if isinstance(comps, NoiseModel) or not isinstance(comps, Sequence):
+            raise InvalidParameterError(
+                f"Mixture: components must be a sequence of noise models, got {comps!r}"
+            )
+        if isinstance(weights, str) or not isinstance(weights, Sequence | np.ndarray):
+            raise InvalidParameterError(
+                f"Mixture: weights must be a sequence of numbers, got {weights!r}"
+            )
+        comps, weights = tuple(comps), tuple(weights)
+        if len(comps) == 0:
+            raise InvalidParameterError("Mixture: components must not be empty")
+        if len(comps) != len(weights):
+            raise InvalidParameterError(
+                f"Mixture: {len(comps)} components but {len(weights)} weights"
+            )
+        for i, c in enumerate(comps):
+            if not isinstance(c, NoiseModel):
+                raise InvalidParameterError(
+                    f"Mixture: components[{i}] must be a noise model, got {c!r}"
+                )
+        w = tuple(fraction(f"Mixture: weights[{i}]", v) for i, v in enumerate(weights))
+        total = math.fsum(w)
+        if abs(total - 1.0) > 1e-12:
+            raise InvalidParameterError(f"Mixture: weights must sum to 1, got sum {total!r}")
+        object.__setattr__(self, "components", comps)
+        object.__setattr__(self, "weights", w)
+
+    def active(self) -> tuple[tuple[float, NoiseModel], ...]:
+        """``(weight, component)`` pairs of positive weight."""
+        return tuple((w, c) for w, c in zip(self.weights, self.components) if w > 0.0)
+
+    def _log_terms(self, n: ArrayLike) -> NDArray[np.float64]:
+        return np.stack([math.log(w) + np.asarray(c.logpdf(n)) for w, c in self.active()])
+
+    @staticmethod
+    def _logsumexp(terms: NDArray[np.float64]) -> NDArray[np.float64]:
+        top = np.max(terms, axis=0)
+        shift = np.where(np.isfinite(top), top, 0.0)
+        with np.errstate(divide="ignore"):  # every term -inf: log(0) = -inf, the answer
+            return shift + np.log(np.sum(np.exp(terms - shift), axis=0))
+
+    def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
+        return _finish(self._logsumexp(self._log_terms(n)))
+
+    def score(self, n: ArrayLike) -> NDArray[np.float64]:
+        terms = self._log_terms(n)
+        logp = self._logsumexp(terms)
+        inside = np.isfinite(logp)
+        resp = np.exp(terms - np.where(inside, logp, 0.0))
+        scores = np.stack([np.asarray(c.score(n)) for _, c in self.active()])
+        # A component with zero responsibility may have an undefined (nan) score.
+        out = np.sum(resp * np.where(resp > 0.0, scores, 0.0), axis=0)
+        return _finish(np.where(inside, out, np.nan))
+
+    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
+        gen = np.random.default_rng(rng)
+        w = np.array(self.weights)
+        label = gen.choice(len(w), size=size, p=w / w.sum())
+        out = np.empty(label.shape)
+        for i, c in enumerate(self.components):
+            hit = label == i
+            if hit.any():
+                out[hit] = c.sample(int(hit.sum()), gen)
+        return out
+
+    @property
+    def mean(self) -> float:
+        """Mean :math:`\\sum_i w_i \\mu_i`, in measurement units."""
+        return math.fsum(w * c.mean for w, c in self.active())
+
+    @property
+    def var(self) -> float:
+        """Variance :math:`\\sum_i w_i (\\sigma_i^2 + \\mu_i^2) - \\mu^2`, in unit^2."""
+        mu = self.mean
+        return math.fsum(w * (c.var + (c.mean - mu) ** 2) for w, c in self.active())
+
+    @property
+    def support(self) -> tuple[float, float]:
+        ends = [c.support for _, c in self.active()]
+        return (min(lo for lo, _ in ends), max(hi for _, hi in ends))
+
+    def regularity(self) -> str | None:
+        for i, (w, c) in enumerate(zip(self.weights, self.components)):
+            reason = c.regularity() if w > 0.0 else None
+            if reason is not None:
+                return f"component {i} ({c!r}, weight {w:g}) is irregular: {reason}"
+        return None
+
+    def quadrature_points(self) -> NDArray[np.float64]:
+        return np.concatenate([c.quadrature_points() for _, c in self.active()])
+
+
+def los_nlos(alpha: float, los: NoiseModel, nlos: NoiseModel) -> Mixture:
+    """LOS/NLOS mixture ``alpha * los + (1 - alpha) * nlos`` (Section II).
+
+    Parameters
+    ----------
+    alpha : float
+        Probability that a measurement is LOS, in [0, 1].
+    los, nlos : NoiseModel
+        LOS and NLOS noise densities.
+
+    Returns
+    -------
+    Mixture
+        With ``components=(los, nlos)`` and ``weights=(alpha, 1 - alpha)``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``alpha`` is not a finite number in [0, 1].
+
+    Examples
+    --------
+    >>> los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, 3.0)).weights
+    (0.5, 0.5)
+    """
+    a = fraction("los_nlos: alpha", alpha)
+    return Mixture((los, nlos), (a, 1.0 - a))
+
+
+@dataclass(frozen=True)
+class Exponential(NoiseModel):
+    """Exponential noise of mean ``tau`` starting at ``loc`` (irregular).
+
+    Parameters
+    ----------
+    tau : float
+        Mean, in measurement units; > 0.
+    loc : float, default 0.0
+        Left end of the support, in measurement units.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``tau <= 0`` or a parameter is not a finite real number.
+
+    Notes
+    -----
+    The density jumps from 0 to :math:`1/\\tau` at ``loc``, so Theorem 1 does not
+    apply: :func:`crlb.information.fisher_information` raises
+    :class:`~crlb.errors.IrregularDensityError`. The score is :math:`-1/\\tau` on the
+    support and nan outside it.
+
+    Examples
+    --------
+    >>> Exponential(2.0).regularity()[:32]
+    'density is not differentiable at'
+    """
+
+    tau: float
+    loc: float = 0.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "tau", real("Exponential: tau", self.tau, minimum=0.0))
+        object.__setattr__(self, "loc", real("Exponential: loc", self.loc))
+
+    def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
+        x = _as_array(n) - self.loc
+        return _finish(np.where(x >= 0.0, -math.log(self.tau) - x / self.tau, -np.inf))
+
+    def score(self, n: ArrayLike) -> NDArray[np.float64]:
+        x = _as_array(n) - self.loc
+        return _finish(np.where(x >= 0.0, -1.0 / self.tau, np.nan))
+
+    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
+        return self.loc + np.random.default_rng(rng).exponential(self.tau, size)
+
+    @property
+    def mean(self) -> float:
+        """Mean ``loc + tau``, in measurement units."""
+        return self.loc + self.tau
+
+    @property
+    def var(self) -> float:
+        """Variance ``tau**2``, in unit^2."""
+        return self.tau**2
+
+    @property
+    def support(self) -> tuple[float, float]:
+        return (self.loc, math.inf)
+
+    def regularity(self) -> str | None:
+        return (
+            f"density is not differentiable at n={self.loc:g} and "
+            f"p({self.loc:g}+)=1/tau={1.0 / self.tau:.6g} differs from p(-inf)=0 "
+            f"(and from p(+inf)=0), so its Fisher information is not finite"
+        )
+
+    def quadrature_points(self) -> NDArray[np.float64]:
+        return self.loc + self.tau * np.concatenate([[0.0], _EXP_OFFSETS])
+
+
+@dataclass(frozen=True)
+class Uniform(NoiseModel):
+    """Uniform noise on ``[low, high]`` (irregular).
+
+    Parameters
+    ----------
+    low, high : float
+        Ends of the support, in measurement units; ``low < high``.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``low >= high`` or a parameter is not a finite real number.
+
+    Notes
+    -----
+    The paper states that the assumption of Theorem 1 "holds for ... uniform
+    distribution". It does not: the density jumps from 0 to :math:`1/(high-low)`
+    at both ends, so it is not differentiable there. Its values at the two ends
+    are equal, which is why the stated condition :math:`p(UL) = p(LL)` seems to
+    hold, but the score is 0 inside the support, so :math:`E[score^2]` would give
+    :math:`g = 0` (an infinite bound), while the location family is not regular
+    (the support moves with the location): its Fisher information is infinite and
+    the CRLB does not apply (the sample midrange has variance
+    :math:`O(1/N^2)`).
+
+    Examples
+    --------
+    >>> Uniform(-1.0, 1.0).var
+    0.3333333333333333
+    """
+
+    low: float
+    high: float
+
+    def __post_init__(self) -> None:
+        low = real("Uniform: low", self.low)
+        high = real("Uniform: high", self.high)
+        if not low < high:
+            raise InvalidParameterError(
+                f"Uniform: low must be < high, got low={self.low!r}, high={self.high!r}"
+            )
+        object.__setattr__(self, "low", low)
+        object.__setattr__(self, "high", high)
+
+    def _inside(self, n: ArrayLike) -> NDArray[np.bool_]:
+        x = _as_array(n)
+        return (x >= self.low) & (x <= self.high)
+
+    def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
+        return _finish(np.where(self._inside(n), -math.log(self.high - self.low), -np.inf))
+
+    def score(self, n: ArrayLike) -> NDArray[np.float64]:
+        return _finish(np.where(self._inside(n), 0.0, np.nan))
+
+    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
+        return np.random.default_rng(rng).uniform(self.low, self.high, size)
+
+    @property
+    def mean(self) -> float:
+        """Mean ``(low + high) / 2``, in measurement units."""
+        return 0.5 * (self.low + self.high)
+
+    @property
+    def var(self) -> float:
+        """Variance ``(high - low)**2 / 12``, in unit^2."""
+        return (self.high - self.low) ** 2 / 12.0
+
+    @property
+    def support(self) -> tuple[float, float]:
+        return (self.low, self.high)
+
+    def regularity(self) -> str | None:
+        h = 1.0 / (self.high - self.low)
+        return (
+            f"density is not differentiable at n={self.low:g} and n={self.high:g}: it jumps "
+            f"from 0 to 1/(high-low)={h:.6g} at both ends of its support; the score is 0 "
+            "inside, so E[score^2]=0, but the location family is not regular (its support "
+            "moves with the location) and its Fisher information is infinite, so the CRLB "
+            "of Theorem 1 does not apply"
+        )
+
+    def quadrature_points(self) -> NDArray[np.float64]:
+        return np.array([self.low, self.high])

@@ -1,0 +1,106 @@
+"""Noise models from plain data (TOML/JSON files, CLI flags).
+
+A noise specification is a mapping with a ``type`` key::
+
+    {"type": "gaussian", "sigma": 1.0}                      # mean optional
+    {"type": "exgaussian", "sigma": 1.0, "tau": 5.0}        # loc optional
+    {"type": "los_nlos", "alpha": 0.5, "los": {...}, "nlos": {...}}
+    {"type": "mixture", "weights": [0.3, 0.7], "components": [{...}, {...}]}
+
+A noise *file* maps link classes to specifications (TOML or JSON)::
+
+    [veh]
+    type = "los_nlos"
+    alpha = 0.5
+    los = { type = "gaussian", sigma = 1.0 }
+    nlos = { type = "exgaussian", sigma = 1.0, tau = 5.0 }
+
+    [sat]
+    type = "gaussian"
+    sigma = 10.0
+
+Errors name the key path (``veh.nlos.tau``) and, for files, the file.
+
+Examples
+--------
+>>> noise_from_spec({"type": "exgaussian", "sigma": 1.0, "tau": 5.0})
+ExGaussian(sigma=1.0, tau=5.0, loc=0.0)
+"""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+
+from crlb.errors import CrlbError, InvalidParameterError
+
+from ._models import ExGaussian, Gaussian, Mixture, NoiseModel, Uniform, los_nlos
+
+__all__ = ["load_noise_file", "noise_from_spec"]
+
+_KEYS = {
+    "gaussian": ({"sigma"}, {"mean"}),
+    "exgaussian": ({"sigma", "tau"}, {"loc"}),
+    "uniform": ({"low", "high"}, set()),
+    "los_nlos": ({"alpha", "los", "nlos"}, set()),
+    "mixture": ({"weights", "components"}, set()),
+}
+
+
+def noise_from_spec(spec: Mapping, where: str = "noise") -> NoiseModel:
+    """Build a noise model from a specification mapping (see the module docstring)."""
+    if not isinstance(spec, Mapping):
+        raise InvalidParameterError(f"{where}: expected a table with a 'type' key, got {spec!r}")
+    kind = spec.get("type")
+    if kind not in _KEYS:
+        raise InvalidParameterError(
+            f"{where}.type: unknown noise type {kind!r} (known: {', '.join(sorted(_KEYS))})"
+        )
+    required, optional = _KEYS[kind]
+    keys = set(spec) - {"type"}
+    if missing := required - keys:
+        raise InvalidParameterError(f"{where}: {kind} needs key(s) {', '.join(sorted(missing))}")
+    if unknown := keys - required - optional:
+        raise InvalidParameterError(
+            f"{where}: unknown key(s) {', '.join(sorted(unknown))} for {kind}"
+        )
+    try:
+        if kind == "gaussian":
+            return Gaussian(spec["sigma"], mean=spec.get("mean", 0.0))
+        if kind == "exgaussian":
+            return ExGaussian(spec["sigma"], spec["tau"], loc=spec.get("loc", 0.0))
+        if kind == "uniform":
+            return Uniform(spec["low"], spec["high"])
+        if kind == "los_nlos":
+            los = noise_from_spec(spec["los"], f"{where}.los")
+            nlos = noise_from_spec(spec["nlos"], f"{where}.nlos")
+            return los_nlos(spec["alpha"], los, nlos)
+        comps = spec["components"]
+        if not isinstance(comps, list):
+            raise InvalidParameterError(f"{where}.components: expected a list, got {comps!r}")
+        models = [noise_from_spec(c, f"{where}.components[{i}]") for i, c in enumerate(comps)]
+        return Mixture(models, spec["weights"])
+    except InvalidParameterError as exc:
+        if str(exc).startswith(where):
+            raise
+        raise InvalidParameterError(f"{where}: {exc}") from None
+
+
+def load_noise_file(path: str | Path) -> dict[str, NoiseModel]:
+    """Read ``{link_class: model}`` from a TOML or JSON file."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise CrlbError(f"cannot read noise file {path}: {exc.strerror}") from None
+    try:
+        data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InvalidParameterError(f"{path}: line {exc.lineno}: {exc.msg}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidParameterError(f"{path}: {exc}") from None
+    if not isinstance(data, Mapping) or not data:
+        raise InvalidParameterError(f"{path}: expected a table of link classes")
+    return {str(cls): noise_from_spec(spec, f"{path}: {cls}") for cls, spec in data.items()}

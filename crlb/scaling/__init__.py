@@ -1,0 +1,104 @@
+"""Scaling laws of Section V and the exact Monte Carlo they approximate.
+
+The laws (:func:`anchor_law`, Theorem 2; :func:`agent_law` and
+:func:`agent_law_corollary`, Theorem 3; the neighbour probabilities
+:func:`rho_disk`, :func:`rho_torus`, :func:`rho_square`) and, on the same
+random deployments, the exact quantities (:func:`anchor_trials`,
+:func:`agent_trials`, batched over deployments with compiled kernels) and the
+sweep tasks that run them at scale (:func:`law_study`).
+"""
+
+from typing import TYPE_CHECKING
+
+from crlb._lib.lazy import lazy_attributes
+
+from ._laws import (
+    AgentLaw,
+    LawNotApplicableError,
+    agent_law,
+    agent_law_corollary,
+    agent_law_correction,
+    agent_law_eigenvalues,
+    agent_law_trace,
+    anchor_law,
+    is_information_matrix,
+    rho_disk,
+    rho_square,
+    rho_torus,
+    schur_complement,
+)
+
+if TYPE_CHECKING:
+    from ._montecarlo import (
+        LAW_TASK_VERSION,
+        AgentTrials,
+        AnchorTrials,
+        TrialSummary,
+        add_blocks,
+        agent_law_task,
+        agent_trials,
+        anchor_law_task,
+        anchor_trials,
+        geometry_matrices,
+        law_study,
+        link_blocks,
+        new_agent_gain,
+        positions_traces,
+        trace_inverse,
+        uniform_deployments,
+    )
+
+__all__ = [
+    "LAW_TASK_VERSION",
+    "AgentLaw",
+    "AgentTrials",
+    "AnchorTrials",
+    "LawNotApplicableError",
+    "TrialSummary",
+    "add_blocks",
+    "agent_law",
+    "agent_law_corollary",
+    "agent_law_correction",
+    "agent_law_eigenvalues",
+    "agent_law_task",
+    "agent_law_trace",
+    "agent_trials",
+    "anchor_law",
+    "anchor_law_task",
+    "anchor_trials",
+    "geometry_matrices",
+    "is_information_matrix",
+    "law_study",
+    "link_blocks",
+    "new_agent_gain",
+    "positions_traces",
+    "rho_disk",
+    "rho_square",
+    "rho_torus",
+    "schur_complement",
+    "trace_inverse",
+    "uniform_deployments",
+]
+
+# the compiled Monte Carlo kernels load on first use, so that `import crlb` stays light
+_MONTECARLO = (
+    "LAW_TASK_VERSION",
+    "AgentTrials",
+    "AnchorTrials",
+    "TrialSummary",
+    "add_blocks",
+    "agent_law_task",
+    "agent_trials",
+    "anchor_law_task",
+    "anchor_trials",
+    "geometry_matrices",
+    "law_study",
+    "link_blocks",
+    "new_agent_gain",
+    "positions_traces",
+    "trace_inverse",
+    "uniform_deployments",
+)
+__getattr__, __dir__ = lazy_attributes(
+    __name__, dict.fromkeys(_MONTECARLO, "._montecarlo"), globals()
+)
