@@ -16,6 +16,7 @@ __all__ = [
     "InvalidParameterError",
     "IrregularDensityError",
     "LawNotApplicableError",
+    "NoScipyEquivalentError",
     "NotLocalizableError",
     "SweepError",
     "SweepStoreWarning",
@@ -42,6 +43,23 @@ class IrregularDensityError(CrlbError, ValueError):
     (the assumptions of the paper's separation principle). A pure exponential
     (a jump at 0) or a uniform density (jumps at both ends) violates them.
     """
+
+
+class NoScipyEquivalentError(CrlbError, NotImplementedError):
+    """A noise model has no equivalent distribution in the installed ``scipy.stats``.
+
+    ``Mixture.to_scipy()`` needs ``scipy.stats.Mixture`` and
+    ``scipy.stats.make_distribution`` (scipy 1.15 or later).
+
+    Attributes
+    ----------
+    model : object
+        The noise model that could not be converted.
+    """
+
+    def __init__(self, model: Any, detail: str) -> None:
+        self.model = model
+        super().__init__(f"{model!r} has no scipy.stats equivalent here: {detail}")
 
 
 class NotLocalizableError(CrlbError):
