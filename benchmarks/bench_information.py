@@ -72,7 +72,7 @@ def best_time(fun, repeat: int) -> float:
 
 
 def main(points: int = 200, tau: float = 5.0, sigma: float = 1.0, repeat: int = 5) -> None:
-    los, nlos = Gaussian(sigma), ExGaussian(sigma, tau)
+    los, nlos = Gaussian(sigma), ExGaussian(sigma, tau=tau)
     alphas = np.linspace(0.0, 1.0, points)
     t_pkg = best_time(lambda: los_nlos_information(alphas, los, nlos), repeat)
     t_pkg_d = best_time(lambda: los_nlos_information(alphas, los, nlos, derivative=True), repeat)

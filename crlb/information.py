@@ -18,10 +18,10 @@ is what Fig. 5 of the paper plots.
 >>> from crlb.information import fisher_information, los_nlos_information
 >>> fisher_information(Gaussian(2.0))        # closed form 1/sigma^2
 0.25
->>> g = fisher_information(los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, 3.0)))
+>>> g = fisher_information(los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, tau=3.0)))
 >>> round(g, 10)   # below alpha / sigma^2 = 0.5: the LOS labels are unknown
 0.4580028914
->>> curve = los_nlos_information([0.0, 0.5, 1.0], Gaussian(1.0), ExGaussian(1.0, 3.0))
+>>> curve = los_nlos_information([0.0, 0.5, 1.0], Gaussian(1.0), ExGaussian(1.0, tau=3.0))
 >>> bool(abs(curve[1] - g) < 1e-12 * g), float(curve[2])
 (True, 1.0)
 
@@ -234,7 +234,7 @@ def los_nlos_information(
     --------
     >>> from crlb.noise import Gaussian, ExGaussian
     >>> g, dg = los_nlos_information(
-    ...     [0.0, 1.0], Gaussian(1.0), ExGaussian(1.0, 3.0), derivative=True)
+    ...     [0.0, 1.0], Gaussian(1.0), ExGaussian(1.0, tau=3.0), derivative=True)
     >>> bool(dg[0] < dg[1])
     True
     """
@@ -246,7 +246,7 @@ def los_nlos_information(
     if np.any(a < 1.0):
         _require_regular("nlos", nlos)
     flat = a.ravel()
-    nodes, weights = _quadrature(Mixture((los, nlos), (0.5, 0.5)))
+    nodes, weights = _quadrature(Mixture((los, nlos), weights=(0.5, 0.5)))
     log_l, log_n = np.asarray(los.logpdf(nodes)), np.asarray(nlos.logpdf(nodes))
     s_l, s_n = np.asarray(los.score(nodes)), np.asarray(nlos.score(nodes))
     with np.errstate(divide="ignore"):  # log(0) = -inf at alpha = 0 or 1: weight 0

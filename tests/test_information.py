@@ -60,7 +60,7 @@ def mp_reference(alpha: float, sigma: float, tau: float, derivative: bool = Fals
 
 
 def nlos_of(sigma: float, ratio: float) -> ExGaussian:
-    return ExGaussian(sigma, ratio * sigma)
+    return ExGaussian(sigma, tau=ratio * sigma)
 
 
 # ---------------------------------------------------------------- tier 1: reference values
@@ -68,7 +68,7 @@ def nlos_of(sigma: float, ratio: float) -> ExGaussian:
 
 @pytest.mark.parametrize("sigma", [1e-3, 0.37, 1.0, 3.0, 1e3])
 def test_gaussian_closed_form_is_exact(sigma: float) -> None:
-    assert fisher_information(Gaussian(sigma, mean=5.0)) == 1.0 / sigma**2
+    assert fisher_information(Gaussian(sigma, loc=5.0)) == 1.0 / sigma**2
     assert fisher_information(los_nlos(1.0, Gaussian(sigma), nlos_of(sigma, 3.0))) == (
         1.0 / sigma**2
     )
@@ -77,7 +77,7 @@ def test_gaussian_closed_form_is_exact(sigma: float) -> None:
 @pytest.mark.parametrize("sigma", [1e-3, 1.0, 1e3])
 def test_gaussian_by_quadrature(sigma: float) -> None:
     """A two-component mixture of one Gaussian goes through the quadrature route."""
-    g = fisher_information(Mixture([Gaussian(sigma), Gaussian(sigma)], [0.5, 0.5]))
+    g = fisher_information(Mixture([Gaussian(sigma), Gaussian(sigma)], weights=[0.5, 0.5]))
     assert g == pytest.approx(1.0 / sigma**2, rel=1e-13)  # measured 2e-16
 
 
@@ -128,7 +128,7 @@ def test_dg_dalpha_closed_forms_at_the_ends(ratio: float) -> None:
     sigma = 2.0
     tau = ratio * sigma
     g, dg = los_nlos_information(
-        [0.0, 1.0], Gaussian(sigma), ExGaussian(sigma, tau), derivative=True
+        [0.0, 1.0], Gaussian(sigma), ExGaussian(sigma, tau=tau), derivative=True
     )
     assert abs(dg[0]) <= 1e-13 * (1 / sigma**2 + g[0])  # the floor of the mpmath test
     assert dg[1] == pytest.approx(2 * tau**2 / sigma**4, rel=RTOL)
@@ -136,7 +136,12 @@ def test_dg_dalpha_closed_forms_at_the_ends(ratio: float) -> None:
 
 @pytest.mark.parametrize(
     "nlos",
-    [Gaussian(2.0, 1.5), Gaussian(0.3, -4.0), ExGaussian(0.5, 2.0, loc=1.0), ExGaussian(3.0, 0.2)],
+    [
+        Gaussian(2.0, loc=1.5),
+        Gaussian(0.3, loc=-4.0),
+        ExGaussian(0.5, tau=2.0, loc=1.0),
+        ExGaussian(3.0, tau=0.2),
+    ],
     ids=repr,
 )
 def test_dg_dalpha_at_the_ends_general_formulas(nlos) -> None:
@@ -154,7 +159,7 @@ def test_dg_dalpha_at_the_ends_general_formulas(nlos) -> None:
 
 
 def test_curve_matches_pointwise_g() -> None:
-    los, nlos = Gaussian(1.0), ExGaussian(1.0, 5.0)
+    los, nlos = Gaussian(1.0), ExGaussian(1.0, tau=5.0)
     alphas = np.linspace(0, 1, 11)
     curve = los_nlos_information(alphas, los, nlos)
     single = [fisher_information(los_nlos(a, los, nlos)) for a in alphas]
@@ -162,7 +167,7 @@ def test_curve_matches_pointwise_g() -> None:
 
 
 def test_curve_shapes() -> None:
-    los, nlos = Gaussian(1.0), ExGaussian(1.0, 2.0)
+    los, nlos = Gaussian(1.0), ExGaussian(1.0, tau=2.0)
     assert np.ndim(los_nlos_information(0.5, los, nlos)) == 0
     g, dg = los_nlos_information(0.5, los, nlos, derivative=True)
     assert np.ndim(g) == 0 and np.ndim(dg) == 0
@@ -171,7 +176,9 @@ def test_curve_shapes() -> None:
 
 
 @pytest.mark.parametrize("alpha", [0.05, 0.3, 0.6, 0.95])
-@pytest.mark.parametrize("nlos", [ExGaussian(1.0, 3.0), Gaussian(math.sqrt(10.0), 3.0)], ids=repr)
+@pytest.mark.parametrize(
+    "nlos", [ExGaussian(1.0, tau=3.0), Gaussian(math.sqrt(10.0), loc=3.0)], ids=repr
+)
 def test_dg_dalpha_against_finite_differences(alpha: float, nlos) -> None:
     """Central difference of g with h = 1e-4: truncation h^2 |g'''| / 6 with
     |g'''| < 1e3 inside [0.05, 0.95] (from the curve: g'' < 40 there), rounding
@@ -186,7 +193,7 @@ def test_gaussian_nlos_mixture_against_mpmath() -> None:
     """Fig. 5(a)'s second curve: Gaussian NLOS of the same mean tau and variance
     sigma^2 + tau^2; mpmath of the two-Gaussian mixture written directly."""
     tau = 5.0
-    nlos = Gaussian(math.sqrt(1 + tau**2), tau)
+    nlos = Gaussian(math.sqrt(1 + tau**2), loc=tau)
     alphas = [0.0, 0.2, 0.9]
     g = los_nlos_information(alphas, Gaussian(1.0), nlos)
     with mp.workdps(30):
@@ -208,16 +215,16 @@ def test_near_gaussian_deficiency(ratio: float) -> None:
     """g Var - 1 -> 2 K^6 as K = tau/sigma -> 0 (half the squared skewness 2K^3):
     an O(1e-10) quantity that needs g to ~1e-15. The next order is O(K^2) relative
     (measured coefficient 0.05); the tolerance 0.5 K^2 allows 10 times that."""
-    p = ExGaussian(1.0, ratio)
+    p = ExGaussian(1.0, tau=ratio)
     ratio_to_limit = (fisher_information(p) * p.var - 1) / (2 * ratio**6)
     assert abs(ratio_to_limit - 1) < 0.5 * ratio**2
 
 
 def test_cache_returns_same_value() -> None:
-    p = los_nlos(0.37, Gaussian(1.0), ExGaussian(1.0, 2.5))
+    p = los_nlos(0.37, Gaussian(1.0), ExGaussian(1.0, tau=2.5))
     before = information._fisher_information_cached.cache_info().hits
     first = fisher_information(p)
-    second = fisher_information(los_nlos(0.37, Gaussian(1.0), ExGaussian(1.0, 2.5)))
+    second = fisher_information(los_nlos(0.37, Gaussian(1.0), ExGaussian(1.0, tau=2.5)))
     assert first == second
     assert information._fisher_information_cached.cache_info().hits > before
 
@@ -235,7 +242,11 @@ def test_extreme_alphas_are_finite(sigma: float, ratio: float) -> None:
 
 def test_g_convex_in_alpha() -> None:
     """Fisher information is convex in the density, the mixture linear in alpha."""
-    for nlos in (ExGaussian(1.0, 10.0), Gaussian(2.0, 1.0), ExGaussian(0.5, 0.2, loc=1.0)):
+    for nlos in (
+        ExGaussian(1.0, tau=10.0),
+        Gaussian(2.0, loc=1.0),
+        ExGaussian(0.5, tau=0.2, loc=1.0),
+    ):
         alphas = np.linspace(0, 1, 201)
         _, dg = los_nlos_information(alphas, Gaussian(1.0), nlos, derivative=True)
         assert np.all(np.diff(dg) >= -1e-12 * np.max(np.abs(dg)))
@@ -248,12 +259,12 @@ def test_g_convex_in_alpha() -> None:
     ("model", "match"),
     [
         (Exponential(2.0), r"not differentiable at n=0 and p\(0\+\)=1/tau=0\.5 differs"),
-        (Uniform(-1.0, 1.0), r"not differentiable at n=-1 and n=1: it jumps"),
+        (Uniform(-1.0, high=1.0), r"not differentiable at n=-1 and n=1: it jumps"),
         (
             los_nlos(0.5, Gaussian(1.0), Exponential(1.0)),
             r"component 1 \(Exponential\(tau=1\.0, loc=0\.0\), weight 0\.5\) is irregular",
         ),
-        (Mixture([Uniform(0.0, 1.0), Gaussian(1.0)], [0.1, 0.9]), r"infinite"),
+        (Mixture([Uniform(0.0, high=1.0), Gaussian(1.0)], weights=[0.1, 0.9]), r"infinite"),
     ],
 )
 def test_irregular_densities_raise(model, match: str) -> None:
@@ -269,8 +280,8 @@ def test_zero_weight_irregular_component_is_ignored() -> None:
     with pytest.raises(IrregularDensityError, match=r"nlos Exponential"):
         los_nlos_information([0.5, 1.0], Gaussian(2.0), Exponential(1.0))
     with pytest.raises(IrregularDensityError, match=r"los Uniform"):
-        los_nlos_information([0.5], Uniform(0.0, 1.0), Gaussian(1.0))
-    assert los_nlos_information([0.0], Uniform(0.0, 1.0), Gaussian(1.0))[0] == 1.0
+        los_nlos_information([0.5], Uniform(0.0, high=1.0), Gaussian(1.0))
+    assert los_nlos_information([0.0], Uniform(0.0, high=1.0), Gaussian(1.0))[0] == 1.0
 
 
 @pytest.mark.parametrize(
@@ -285,7 +296,7 @@ def test_zero_weight_irregular_component_is_ignored() -> None:
 )
 def test_bad_alpha(alpha, match: str) -> None:
     with pytest.raises(InvalidParameterError, match=match):
-        los_nlos_information(alpha, Gaussian(1.0), ExGaussian(1.0, 1.0))
+        los_nlos_information(alpha, Gaussian(1.0), ExGaussian(1.0, tau=1.0))
 
 
 def test_not_a_model() -> None:
@@ -310,7 +321,7 @@ def test_exgaussian_strictly_above_cramer_rao(ls: float, lr: float) -> None:
     its small-K limit gamma_1^2/2 / 2 -- measured at least 1.36 times that bound
     over K in [0.01, 100]; the bound (>= 1e-12) is far above g's error (3e-15)."""
     sigma, k = 10.0**ls, 10.0**lr
-    p = ExGaussian(sigma, k * sigma)
+    p = ExGaussian(sigma, tau=k * sigma)
     assert fisher_information(p) * p.var - 1 > k**6 / (1 + k**2) ** 3
 
 
@@ -319,8 +330,8 @@ def test_exgaussian_strictly_above_cramer_rao(ls: float, lr: float) -> None:
 def test_gaussian_equality_in_cramer_rao(ls: float, mean: float, w: float) -> None:
     """A mixture of two copies of one Gaussian (quadrature route): g Var = 1."""
     sigma = 10.0**ls
-    g_ = Gaussian(sigma, mean * sigma)
-    m = Mixture([g_, g_], [w, 1 - w])
+    g_ = Gaussian(sigma, loc=mean * sigma)
+    m = Mixture([g_, g_], weights=[w, 1 - w])
     assert fisher_information(m) * m.var == pytest.approx(1.0, abs=1e-9)
 
 
@@ -338,7 +349,7 @@ def test_gaussian_mixture_strictly_above_cramer_rao(
     on 3000 random draws of this domain; 1e-4 leaves a factor 100 and is 1e10
     times g's error."""
     s = 10.0**ls
-    m = Mixture([Gaussian(s), Gaussian(s * 10.0**lr, sep * s)], [w, 1 - w])
+    m = Mixture([Gaussian(s), Gaussian(s * 10.0**lr, loc=sep * s)], weights=[w, 1 - w])
     assert fisher_information(m) * m.var - 1 > 1e-4
 
 
@@ -349,7 +360,7 @@ def test_exgaussian_mixture_strictly_above_cramer_rao(ls: float, lr: float, a: f
     >= 1.2e-5 on 2000 random draws (smallest at tau/sigma = 0.2, alpha = 0.9);
     1e-6 leaves a factor 10 and is 1e8 times g's error."""
     s = 10.0**ls
-    m = los_nlos(a, Gaussian(s), ExGaussian(s, s * 10.0**lr))
+    m = los_nlos(a, Gaussian(s), ExGaussian(s, tau=s * 10.0**lr))
     assert fisher_information(m) * m.var - 1 > 1e-6
 
 
@@ -360,23 +371,27 @@ def test_scale_and_location_invariance(ls: float, lr: float, a: float, lc: float
     scale and shift with the model, so only rounding differs (measured 1e-15)."""
     sigma, c = 10.0**ls, 10.0**lc
     tau = sigma * 10.0**lr
-    base = fisher_information(los_nlos(a, Gaussian(sigma), ExGaussian(sigma, tau)))
-    scaled = fisher_information(los_nlos(a, Gaussian(c * sigma), ExGaussian(c * sigma, c * tau)))
+    base = fisher_information(los_nlos(a, Gaussian(sigma), ExGaussian(sigma, tau=tau)))
+    scaled = fisher_information(
+        los_nlos(a, Gaussian(c * sigma), ExGaussian(c * sigma, tau=c * tau))
+    )
     assert scaled * c**2 == pytest.approx(base, rel=1e-12)
     d = shift * sigma
-    moved = fisher_information(los_nlos(a, Gaussian(sigma, d), ExGaussian(sigma, tau, loc=d)))
+    moved = fisher_information(
+        los_nlos(a, Gaussian(sigma, loc=d), ExGaussian(sigma, tau=tau, loc=d))
+    )
     assert moved == pytest.approx(base, rel=1e-10)  # shift rounds nodes: ~|d|/sigma ulps
 
 
 @settings(max_examples=30, deadline=None)
 @given(st.permutations(range(3)), st.floats(0.05, 0.9), st.floats(0.05, 0.9))
 def test_mixture_order_invariance(order: list[int], w0: float, w1: float) -> None:
-    comps = [Gaussian(1.0), ExGaussian(0.5, 2.0, loc=1.0), Gaussian(3.0, -2.0)]
+    comps = [Gaussian(1.0), ExGaussian(0.5, tau=2.0, loc=1.0), Gaussian(3.0, loc=-2.0)]
     w = np.array([w0, w1, 1.0])
     w /= w.sum()
     w[-1] = 1.0 - w[:-1].sum()
-    base = fisher_information(Mixture(comps, list(w)))
-    perm = Mixture([comps[i] for i in order], [float(w[i]) for i in order])
+    base = fisher_information(Mixture(comps, weights=list(w)))
+    perm = Mixture([comps[i] for i in order], weights=[float(w[i]) for i in order])
     assert fisher_information(perm) == pytest.approx(base, rel=1e-12)  # summation order only
 
 
@@ -387,9 +402,9 @@ def test_mixture_order_invariance(order: list[int], w0: float, w1: float) -> Non
 @pytest.mark.parametrize(
     "model",
     [
-        ExGaussian(1.0, 3.0),
-        los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, 5.0)),
-        los_nlos(0.9, Gaussian(2.0), Gaussian(4.0, 3.0)),
+        ExGaussian(1.0, tau=3.0),
+        los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, tau=5.0)),
+        los_nlos(0.9, Gaussian(2.0), Gaussian(4.0, loc=3.0)),
     ],
     ids=repr,
 )

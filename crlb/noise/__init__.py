@@ -3,11 +3,22 @@
 The paper's LOS Gaussian / NLOS ex-Gaussian mixture and its parts
 (:class:`Gaussian`, :class:`ExGaussian`, :class:`Mixture`, :func:`los_nlos`),
 plus the densities used to show where Theorem 1's assumptions fail
-(:class:`Exponential`, :class:`Uniform`). :func:`noise_from_spec` and
-:func:`load_noise_file` build them from mappings and TOML/JSON files.
+(:class:`Exponential`, :class:`Uniform`), all behind the interface
+:class:`NoiseModel`. Parameters after the first are keyword-only and the
+location is ``loc`` in every model; ``to_scipy()`` gives the equal
+:mod:`scipy.stats` distribution. :func:`noise_from_spec` and
+:func:`load_noise_file` build models from mappings and TOML/JSON files.
+
+Examples
+--------
+>>> from crlb.noise import ExGaussian, Gaussian, los_nlos
+>>> p = los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, tau=5.0))
+>>> p.weights, p.components[1]
+((0.5, 0.5), ExGaussian(sigma=1.0, tau=5.0, loc=0.0))
 """
 
-from ._models import ExGaussian, Exponential, Gaussian, Mixture, NoiseModel, Uniform, los_nlos
+from ._base import NoiseModel
+from ._models import ExGaussian, Exponential, Gaussian, Mixture, Uniform, los_nlos
 from ._spec import load_noise_file, noise_from_spec
 
 __all__ = [

@@ -4,17 +4,21 @@ A measurement is ``theta = f(u) + n``; the noise ``n`` is drawn from a LOS densi
 with probability ``alpha`` and from an NLOS density otherwise (Section II of the
 paper). This module holds the densities as small frozen (hashable) dataclasses:
 
-* :class:`Gaussian` -- LOS thermal noise :math:`\\mathcal N(\\mu, \\sigma^2)`.
+* :class:`Gaussian` -- LOS thermal noise :math:`\\mathcal N(loc, \\sigma^2)`.
 * :class:`ExGaussian` -- the paper's NLOS model: a Gaussian plus an independent
   exponential excess delay of mean ``tau``.
 * :class:`Mixture` and :func:`los_nlos` -- ``alpha * LOS + (1 - alpha) * NLOS``.
 * :class:`Exponential` and :class:`Uniform` -- irregular densities (a jump in the
   density), which Theorem 1 excludes; :mod:`crlb.information` refuses them.
 
-Every model has ``pdf``, ``logpdf`` and ``score`` (:math:`\\partial_n \\ln p(n)`),
-vectorized over numpy arrays, ``sample(size, rng=None)``, the properties ``mean``,
-``var`` and ``support``, and ``regularity()``, which returns ``None`` for a density
-meeting the assumptions of Theorem 1 or the violated condition as a sentence.
+Every parameter after the first is keyword-only (``ExGaussian(1.0, tau=5.0)``:
+scipy's ``exponnorm`` takes its parameters in another order and meaning), and
+the location is ``loc`` in every model. Every model has ``pdf``, ``logpdf`` and
+``score`` (:math:`\\partial_n \\ln p(n)`), vectorized over numpy arrays,
+``sample(size, rng=None)``, the properties ``mean``, ``var`` and ``support``,
+``regularity()``, which returns ``None`` for a density meeting the assumptions
+of Theorem 1 or the violated condition as a sentence, and ``to_scipy()``, the
+equal :mod:`scipy.stats` distribution.
 
 >>> from crlb.noise import Gaussian, ExGaussian, los_nlos
 >>> p = los_nlos(0.7, Gaussian(1.0), ExGaussian(1.0, tau=3.0))
@@ -33,27 +37,21 @@ Densities are evaluated in log space (the ex-Gaussian through ``log_ndtr`` and
 from __future__ import annotations
 
 import math
-from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import KW_ONLY, dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import erfcx, log_ndtr
 
+from crlb._lib.typing import SeedLike, ShapeLike
 from crlb._lib.validate import fraction, real
-from crlb.errors import InvalidParameterError
+from crlb.errors import InvalidParameterError, NoScipyEquivalentError
 
-__all__ = [
-    "ExGaussian",
-    "Exponential",
-    "Gaussian",
-    "Mixture",
-    "NoiseModel",
-    "Uniform",
-    "los_nlos",
-]
+from ._base import NoiseModel, as_array, finish, random_variable
+
+__all__ = ["ExGaussian", "Exponential", "Gaussian", "Mixture", "Uniform", "los_nlos"]
 
 _LOG_SQRT_2PI = 0.5 * math.log(2.0 * math.pi)
 _SQRT2 = math.sqrt(2.0)
@@ -72,67 +70,27 @@ _EXP_OFFSETS = np.array(
 )
 
 
-def _as_array(n: ArrayLike) -> NDArray[np.float64]:
-    return np.asarray(n, dtype=float)
+def _scipy_stats() -> Any:
+    from scipy import stats  # not at import: scipy.stats takes a while to load
+
+    return stats
 
 
-def _finish(out: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Return a numpy scalar for 0-d input, the array otherwise."""
-    return out[()] if out.ndim == 0 else out
+def _scipy_version() -> str:
+    import scipy
 
-
-class NoiseModel(ABC):
-    """Interface of a noise density :math:`p(n)` on the real line.
-
-    Subclasses are frozen dataclasses (hashable, so :mod:`crlb.information` can
-    cache :math:`g(p)` per model). Besides the methods below they expose the
-    properties ``mean`` and ``var`` (in measurement units and units squared).
-    """
-
-    @abstractmethod
-    def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
-        """Natural log of the density at ``n`` (``-inf`` outside the support)."""
-
-    def pdf(self, n: ArrayLike) -> NDArray[np.float64]:
-        """Density at ``n``, in 1/unit; ``exp(logpdf(n))``."""
-        return np.exp(self.logpdf(n))
-
-    @abstractmethod
-    def score(self, n: ArrayLike) -> NDArray[np.float64]:
-        """Score :math:`\\partial_n \\ln p(n)` at ``n``, in 1/unit (nan where p = 0)."""
-
-    @abstractmethod
-    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
-        """Draw ``size`` independent samples (``rng`` as in ``np.random.default_rng``)."""
-
-    @property
-    @abstractmethod
-    def support(self) -> tuple[float, float]:
-        """``(lower, upper)`` end points of the support (possibly infinite)."""
-
-    @abstractmethod
-    def regularity(self) -> str | None:
-        """``None`` if the density meets the assumptions of Theorem 1.
-
-        Otherwise a sentence naming the violated condition: the density must be
-        differentiable on the whole real line (no jump at the ends of its support)
-        and take equal values at both ends of the support (limits at +-inf).
-        """
-
-    @abstractmethod
-    def quadrature_points(self) -> NDArray[np.float64]:
-        """Breakpoints from the model's scales, for panels of composite quadrature."""
+    return scipy.__version__
 
 
 @dataclass(frozen=True)
 class Gaussian(NoiseModel):
-    """Gaussian noise :math:`\\mathcal N(\\mathrm{mean}, \\sigma^2)` (the LOS model).
+    """Gaussian noise :math:`\\mathcal N(loc, \\sigma^2)` (the LOS model).
 
     Parameters
     ----------
     sigma : float
         Standard deviation, in measurement units (m for ranges); > 0.
-    mean : float, default 0.0
+    loc : float, default 0.0, keyword-only
         Mean (bias), in measurement units.
 
     Raises
@@ -142,31 +100,41 @@ class Gaussian(NoiseModel):
 
     Notes
     -----
-    :math:`\\partial_n \\ln p(n) = -(n - \\mu)/\\sigma^2`, so
-    :math:`g(p) = E[\\mathrm{score}^2] = 1/\\sigma^2` (Theorem 1).
+    :math:`\\partial_n \\ln p(n) = -(n - loc)/\\sigma^2`, so
+    :math:`g(p) = E[\\mathrm{score}^2] = 1/\\sigma^2` (Theorem 1). ``to_scipy()``
+    is ``scipy.stats.norm(loc=loc, scale=sigma)``.
 
     Examples
     --------
     >>> Gaussian(2.0).score(1.0)
     np.float64(-0.25)
+    >>> p = Gaussian(2.0, loc=1.0)
+    >>> p.mean, p.var, p.to_scipy().kwds
+    (1.0, 4.0, {'loc': 1.0, 'scale': 2.0})
     """
 
     sigma: float
-    mean: float = 0.0
+    _: KW_ONLY
+    loc: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "sigma", real("Gaussian: sigma", self.sigma, minimum=0.0))
-        object.__setattr__(self, "mean", real("Gaussian: mean", self.mean))
+        object.__setattr__(self, "loc", real("Gaussian: loc", self.loc))
 
     def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
-        z = (_as_array(n) - self.mean) / self.sigma
-        return _finish(-0.5 * z * z - math.log(self.sigma) - _LOG_SQRT_2PI)
+        z = (as_array(n) - self.loc) / self.sigma
+        return finish(-0.5 * z * z - math.log(self.sigma) - _LOG_SQRT_2PI)
 
     def score(self, n: ArrayLike) -> NDArray[np.float64]:
-        return _finish(-(_as_array(n) - self.mean) / self.sigma**2)
+        return finish(-(as_array(n) - self.loc) / self.sigma**2)
 
-    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
-        return np.random.default_rng(rng).normal(self.mean, self.sigma, size)
+    def sample(self, size: ShapeLike, *, rng: SeedLike = None) -> NDArray[np.float64]:
+        return np.random.default_rng(rng).normal(self.loc, self.sigma, size)
+
+    @property
+    def mean(self) -> float:
+        """Mean ``loc``, in measurement units."""
+        return self.loc
 
     @property
     def var(self) -> float:
@@ -181,7 +149,10 @@ class Gaussian(NoiseModel):
         return None
 
     def quadrature_points(self) -> NDArray[np.float64]:
-        return self.mean + self.sigma * _GAUSS_OFFSETS
+        return self.loc + self.sigma * _GAUSS_OFFSETS
+
+    def to_scipy(self) -> Any:
+        return _scipy_stats().norm(loc=self.loc, scale=self.sigma)
 
 
 @dataclass(frozen=True)
@@ -189,16 +160,14 @@ class ExGaussian(NoiseModel):
     """Exponentially modified Gaussian: :math:`\\mathcal N(loc, \\sigma^2)` plus an
     independent exponential delay of mean ``tau`` (the paper's NLOS model).
 
-    The same family as ``scipy.stats.exponnorm(K=tau/sigma, loc=loc, scale=sigma)``.
-
     Parameters
     ----------
     sigma : float
         Standard deviation of the Gaussian part, in measurement units; > 0.
-    tau : float
+    tau : float, keyword-only
         Mean of the exponential excess delay, in measurement units; > 0. As
         ``tau -> 0`` the density tends to the Gaussian: use :class:`Gaussian`.
-    loc : float, default 0.0
+    loc : float, default 0.0, keyword-only
         Mean of the Gaussian part, in measurement units.
 
     Raises
@@ -208,7 +177,10 @@ class ExGaussian(NoiseModel):
 
     Notes
     -----
-    With :math:`x = n - loc` and :math:`u = x/\\sigma - \\sigma/\\tau`,
+    The same family as ``scipy.stats.exponnorm(K=tau/sigma, loc=loc,
+    scale=sigma)``, which ``to_scipy()`` returns: scipy's shape ``K`` is the
+    ratio, not ``tau`` (hence the keyword-only ``tau``). With :math:`x = n - loc`
+    and :math:`u = x/\\sigma - \\sigma/\\tau`,
 
     .. math::
 
@@ -238,9 +210,12 @@ class ExGaussian(NoiseModel):
     (2.0, 5.0)
     >>> float(p.score(1e6))   # the exponential tail: -1/tau
     -0.5
+    >>> float(p.to_scipy().var())
+    5.0
     """
 
     sigma: float
+    _: KW_ONLY
     tau: float
     loc: float = 0.0
 
@@ -250,13 +225,13 @@ class ExGaussian(NoiseModel):
         if not tau > 0.0:
             raise InvalidParameterError(
                 f"ExGaussian: tau must be > 0, got {self.tau!r} "
-                "(tau -> 0 is the Gaussian: use Gaussian(sigma, mean=loc))"
+                "(tau -> 0 is the Gaussian: use Gaussian(sigma, loc=loc))"
             )
         object.__setattr__(self, "tau", tau)
         object.__setattr__(self, "loc", real("ExGaussian: loc", self.loc))
 
     def _x_u(self, n: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        x = np.atleast_1d(_as_array(n) - self.loc)
+        x = np.atleast_1d(as_array(n) - self.loc)
         return x, x / self.sigma - self.sigma / self.tau
 
     def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
@@ -277,7 +252,7 @@ class ExGaussian(NoiseModel):
             - x[right] / self.tau
             + log_ndtr(u[right])
         )
-        return _finish(out.reshape(shape))
+        return finish(out.reshape(shape))
 
     def score(self, n: ArrayLike) -> NDArray[np.float64]:
         shape = np.shape(n)
@@ -289,9 +264,9 @@ class ExGaussian(NoiseModel):
             mills[left] = _SQRT_2_OVER_PI / erfcx(-u[left] / _SQRT2)
         ur = u[right]
         mills[right] = np.exp(-0.5 * ur * ur - _LOG_SQRT_2PI - log_ndtr(ur))
-        return _finish((mills / self.sigma - 1.0 / self.tau).reshape(shape))
+        return finish((mills / self.sigma - 1.0 / self.tau).reshape(shape))
 
-    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
+    def sample(self, size: ShapeLike, *, rng: SeedLike = None) -> NDArray[np.float64]:
         gen = np.random.default_rng(rng)
         return gen.normal(self.loc, self.sigma, size) + gen.exponential(self.tau, size)
 
@@ -317,6 +292,10 @@ class ExGaussian(NoiseModel):
             [self.loc + self.sigma * _GAUSS_OFFSETS, self.loc + self.tau * _EXP_OFFSETS]
         )
 
+    def to_scipy(self) -> Any:
+        k = self.tau / self.sigma
+        return _scipy_stats().exponnorm(K=k, loc=self.loc, scale=self.sigma)
+
 
 @dataclass(frozen=True)
 class Mixture(NoiseModel):
@@ -326,7 +305,7 @@ class Mixture(NoiseModel):
     ----------
     components : sequence of NoiseModel
         Component densities (stored as a tuple).
-    weights : sequence of float
+    weights : sequence of float, keyword-only
         Mixture weights, each in [0, 1], summing to 1 within 1e-12 (stored as a
         tuple). Components of weight 0 are ignored by every method.
 
@@ -344,14 +323,23 @@ class Mixture(NoiseModel):
     underflowing :math:`p`. A mixture is regular iff every component of positive
     weight is.
 
+    ``to_scipy()`` returns a ``scipy.stats.Mixture`` (scipy 1.15 or later;
+    :class:`~crlb.errors.NoScipyEquivalentError` before) of the components of
+    positive weight, nested mixtures flattened. It is a distribution of scipy's
+    new infrastructure, so its methods are ``pdf``, ``logpdf``, ``cdf``,
+    ``mean()``, ``variance()`` and ``sample(shape, rng=...)`` (not ``var``/``rvs``).
+
     Examples
     --------
-    >>> m = Mixture([Gaussian(1.0), Gaussian(1.0, mean=4.0)], [0.25, 0.75])
+    >>> m = Mixture([Gaussian(1.0), Gaussian(1.0, loc=4.0)], weights=[0.25, 0.75])
     >>> m.mean, m.var
     (3.0, 4.0)
+    >>> float(m.to_scipy().variance())
+    4.0
     """
 
     components: tuple[NoiseModel, ...]
+    _: KW_ONLY
     weights: tuple[float, ...]
 
     def __post_init__(self) -> None:
@@ -384,7 +372,18 @@ class Mixture(NoiseModel):
         object.__setattr__(self, "weights", w)
 
     def active(self) -> tuple[tuple[float, NoiseModel], ...]:
-        """``(weight, component)`` pairs of positive weight."""
+        """The components that count.
+
+        Returns
+        -------
+        tuple of (float, NoiseModel)
+            ``(weight, component)`` pairs of positive weight, in order.
+
+        Examples
+        --------
+        >>> los_nlos(1.0, Gaussian(1.0), ExGaussian(1.0, tau=3.0)).active()
+        ((1.0, Gaussian(sigma=1.0, loc=0.0)),)
+        """
         return tuple((w, c) for w, c in zip(self.weights, self.components) if w > 0.0)
 
     def _log_terms(self, n: ArrayLike) -> NDArray[np.float64]:
@@ -398,7 +397,7 @@ class Mixture(NoiseModel):
             return shift + np.log(np.sum(np.exp(terms - shift), axis=0))
 
     def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
-        return _finish(self._logsumexp(self._log_terms(n)))
+        return finish(self._logsumexp(self._log_terms(n)))
 
     def score(self, n: ArrayLike) -> NDArray[np.float64]:
         terms = self._log_terms(n)
@@ -408,9 +407,9 @@ class Mixture(NoiseModel):
         scores = np.stack([np.asarray(c.score(n)) for _, c in self.active()])
         # A component with zero responsibility may have an undefined (nan) score.
         out = np.sum(resp * np.where(resp > 0.0, scores, 0.0), axis=0)
-        return _finish(np.where(inside, out, np.nan))
+        return finish(np.where(inside, out, np.nan))
 
-    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
+    def sample(self, size: ShapeLike, *, rng: SeedLike = None) -> NDArray[np.float64]:
         gen = np.random.default_rng(rng)
         w = np.array(self.weights)
         label = gen.choice(len(w), size=size, p=w / w.sum())
@@ -418,7 +417,7 @@ class Mixture(NoiseModel):
         for i, c in enumerate(self.components):
             hit = label == i
             if hit.any():
-                out[hit] = c.sample(int(hit.sum()), gen)
+                out[hit] = c.sample(int(hit.sum()), rng=gen)
         return out
 
     @property
@@ -447,6 +446,29 @@ class Mixture(NoiseModel):
     def quadrature_points(self) -> NDArray[np.float64]:
         return np.concatenate([c.quadrature_points() for _, c in self.active()])
 
+    def _leaves(self) -> list[tuple[float, NoiseModel]]:
+        """Active ``(weight, component)`` pairs with nested mixtures multiplied out."""
+        out: list[tuple[float, NoiseModel]] = []
+        for w, c in self.active():
+            if isinstance(c, Mixture):
+                out.extend((w * v, leaf) for v, leaf in c._leaves())
+            else:
+                out.append((w, c))
+        return out
+
+    def to_scipy(self) -> Any:
+        stats = _scipy_stats()
+        if not (hasattr(stats, "Mixture") and hasattr(stats, "make_distribution")):
+            raise NoScipyEquivalentError(
+                self,
+                "scipy.stats.Mixture needs scipy 1.15 or later (installed: "
+                f"{_scipy_version()}); use the model's own pdf, logpdf and sample",
+            )
+        leaves = self._leaves()
+        weights = np.array([w for w, _ in leaves])
+        parts = [random_variable(c.to_scipy()) for _, c in leaves]
+        return stats.Mixture(parts, weights=weights / weights.sum())
+
 
 def los_nlos(alpha: float, los: NoiseModel, nlos: NoiseModel) -> Mixture:
     """LOS/NLOS mixture ``alpha * los + (1 - alpha) * nlos`` (Section II).
@@ -466,15 +488,16 @@ def los_nlos(alpha: float, los: NoiseModel, nlos: NoiseModel) -> Mixture:
     Raises
     ------
     InvalidParameterError
-        If ``alpha`` is not a finite number in [0, 1].
+        If ``alpha`` is not a finite number in [0, 1], or ``los`` or ``nlos`` is
+        not a noise model.
 
     Examples
     --------
-    >>> los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, 3.0)).weights
+    >>> los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, tau=3.0)).weights
     (0.5, 0.5)
     """
     a = fraction("los_nlos: alpha", alpha)
-    return Mixture((los, nlos), (a, 1.0 - a))
+    return Mixture((los, nlos), weights=(a, 1.0 - a))
 
 
 @dataclass(frozen=True)
@@ -485,7 +508,7 @@ class Exponential(NoiseModel):
     ----------
     tau : float
         Mean, in measurement units; > 0.
-    loc : float, default 0.0
+    loc : float, default 0.0, keyword-only
         Left end of the support, in measurement units.
 
     Raises
@@ -498,15 +521,19 @@ class Exponential(NoiseModel):
     The density jumps from 0 to :math:`1/\\tau` at ``loc``, so Theorem 1 does not
     apply: :func:`crlb.information.fisher_information` raises
     :class:`~crlb.errors.IrregularDensityError`. The score is :math:`-1/\\tau` on the
-    support and nan outside it.
+    support and nan outside it. ``to_scipy()`` is
+    ``scipy.stats.expon(loc=loc, scale=tau)``.
 
     Examples
     --------
     >>> Exponential(2.0).regularity()[:32]
     'density is not differentiable at'
+    >>> Exponential(2.0, loc=1.0).to_scipy().mean()
+    np.float64(3.0)
     """
 
     tau: float
+    _: KW_ONLY
     loc: float = 0.0
 
     def __post_init__(self) -> None:
@@ -514,14 +541,14 @@ class Exponential(NoiseModel):
         object.__setattr__(self, "loc", real("Exponential: loc", self.loc))
 
     def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
-        x = _as_array(n) - self.loc
-        return _finish(np.where(x >= 0.0, -math.log(self.tau) - x / self.tau, -np.inf))
+        x = as_array(n) - self.loc
+        return finish(np.where(x >= 0.0, -math.log(self.tau) - x / self.tau, -np.inf))
 
     def score(self, n: ArrayLike) -> NDArray[np.float64]:
-        x = _as_array(n) - self.loc
-        return _finish(np.where(x >= 0.0, -1.0 / self.tau, np.nan))
+        x = as_array(n) - self.loc
+        return finish(np.where(x >= 0.0, -1.0 / self.tau, np.nan))
 
-    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
+    def sample(self, size: ShapeLike, *, rng: SeedLike = None) -> NDArray[np.float64]:
         return self.loc + np.random.default_rng(rng).exponential(self.tau, size)
 
     @property
@@ -548,6 +575,9 @@ class Exponential(NoiseModel):
     def quadrature_points(self) -> NDArray[np.float64]:
         return self.loc + self.tau * np.concatenate([[0.0], _EXP_OFFSETS])
 
+    def to_scipy(self) -> Any:
+        return _scipy_stats().expon(loc=self.loc, scale=self.tau)
+
 
 @dataclass(frozen=True)
 class Uniform(NoiseModel):
@@ -555,8 +585,10 @@ class Uniform(NoiseModel):
 
     Parameters
     ----------
-    low, high : float
-        Ends of the support, in measurement units; ``low < high``.
+    low : float
+        Left end of the support, in measurement units.
+    high : float, keyword-only
+        Right end of the support, in measurement units; ``> low``.
 
     Raises
     ------
@@ -565,6 +597,10 @@ class Uniform(NoiseModel):
 
     Notes
     -----
+    ``high`` is keyword-only because scipy's ``uniform(loc, scale)`` takes a
+    width, not an end. ``to_scipy()`` is
+    ``scipy.stats.uniform(loc=low, scale=high - low)``.
+
     The paper states that the assumption of Theorem 1 "holds for ... uniform
     distribution". It does not: the density jumps from 0 to :math:`1/(high-low)`
     at both ends, so it is not differentiable there. Its values at the two ends
@@ -577,11 +613,14 @@ class Uniform(NoiseModel):
 
     Examples
     --------
-    >>> Uniform(-1.0, 1.0).var
+    >>> Uniform(-1.0, high=1.0).var
     0.3333333333333333
+    >>> Uniform(-1.0, high=1.0).to_scipy().support()
+    (np.float64(-1.0), np.float64(1.0))
     """
 
     low: float
+    _: KW_ONLY
     high: float
 
     def __post_init__(self) -> None:
@@ -595,16 +634,16 @@ class Uniform(NoiseModel):
         object.__setattr__(self, "high", high)
 
     def _inside(self, n: ArrayLike) -> NDArray[np.bool_]:
-        x = _as_array(n)
+        x = as_array(n)
         return (x >= self.low) & (x <= self.high)
 
     def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
-        return _finish(np.where(self._inside(n), -math.log(self.high - self.low), -np.inf))
+        return finish(np.where(self._inside(n), -math.log(self.high - self.low), -np.inf))
 
     def score(self, n: ArrayLike) -> NDArray[np.float64]:
-        return _finish(np.where(self._inside(n), 0.0, np.nan))
+        return finish(np.where(self._inside(n), 0.0, np.nan))
 
-    def sample(self, size: int | tuple[int, ...], rng: Any = None) -> NDArray[np.float64]:
+    def sample(self, size: ShapeLike, *, rng: SeedLike = None) -> NDArray[np.float64]:
         return np.random.default_rng(rng).uniform(self.low, self.high, size)
 
     @property
@@ -633,3 +672,6 @@ class Uniform(NoiseModel):
 
     def quadrature_points(self) -> NDArray[np.float64]:
         return np.array([self.low, self.high])
+
+    def to_scipy(self) -> Any:
+        return _scipy_stats().uniform(loc=self.low, scale=self.high - self.low)

@@ -2,7 +2,7 @@
 
 A noise specification is a mapping with a ``type`` key::
 
-    {"type": "gaussian", "sigma": 1.0}                      # mean optional
+    {"type": "gaussian", "sigma": 1.0}                      # loc optional
     {"type": "exgaussian", "sigma": 1.0, "tau": 5.0}        # loc optional
     {"type": "los_nlos", "alpha": 0.5, "los": {...}, "nlos": {...}}
     {"type": "mixture", "weights": [0.3, 0.7], "components": [{...}, {...}]}
@@ -21,6 +21,10 @@ A noise *file* maps link classes to specifications (TOML or JSON)::
 
 Errors name the key path (``veh.nlos.tau``) and, for files, the file.
 
+The location is ``loc`` in every type, as in the models. Files written before
+the rename may give a Gaussian's location as ``mean``: it is still read, with a
+:class:`FutureWarning` asking for ``loc`` (giving both is an error).
+
 Examples
 --------
 >>> noise_from_spec({"type": "exgaussian", "sigma": 1.0, "tau": 5.0})
@@ -31,6 +35,7 @@ from __future__ import annotations
 
 import json
 import tomllib
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -41,7 +46,7 @@ from ._models import ExGaussian, Gaussian, Mixture, NoiseModel, Uniform, los_nlo
 __all__ = ["load_noise_file", "noise_from_spec"]
 
 _KEYS = {
-    "gaussian": ({"sigma"}, {"mean"}),
+    "gaussian": ({"sigma"}, {"loc"}),
     "exgaussian": ({"sigma", "tau"}, {"loc"}),
     "uniform": ({"low", "high"}, set()),
     "los_nlos": ({"alpha", "los", "nlos"}, set()),
@@ -58,6 +63,7 @@ def noise_from_spec(spec: Mapping, where: str = "noise") -> NoiseModel:
         raise InvalidParameterError(
             f"{where}.type: unknown noise type {kind!r} (known: {', '.join(sorted(_KEYS))})"
         )
+    spec = _renamed_keys(spec, kind, where)
     required, optional = _KEYS[kind]
     keys = set(spec) - {"type"}
     if missing := required - keys:
@@ -68,11 +74,11 @@ def noise_from_spec(spec: Mapping, where: str = "noise") -> NoiseModel:
         )
     try:
         if kind == "gaussian":
-            return Gaussian(spec["sigma"], mean=spec.get("mean", 0.0))
+            return Gaussian(spec["sigma"], loc=spec.get("loc", 0.0))
         if kind == "exgaussian":
-            return ExGaussian(spec["sigma"], spec["tau"], loc=spec.get("loc", 0.0))
+            return ExGaussian(spec["sigma"], tau=spec["tau"], loc=spec.get("loc", 0.0))
         if kind == "uniform":
-            return Uniform(spec["low"], spec["high"])
+            return Uniform(spec["low"], high=spec["high"])
         if kind == "los_nlos":
             los = noise_from_spec(spec["los"], f"{where}.los")
             nlos = noise_from_spec(spec["nlos"], f"{where}.nlos")
@@ -81,11 +87,27 @@ def noise_from_spec(spec: Mapping, where: str = "noise") -> NoiseModel:
         if not isinstance(comps, list):
             raise InvalidParameterError(f"{where}.components: expected a list, got {comps!r}")
         models = [noise_from_spec(c, f"{where}.components[{i}]") for i, c in enumerate(comps)]
-        return Mixture(models, spec["weights"])
+        return Mixture(models, weights=spec["weights"])
     except InvalidParameterError as exc:
         if str(exc).startswith(where):
             raise
         raise InvalidParameterError(f"{where}: {exc}") from None
+
+
+def _renamed_keys(spec: Mapping, kind: str, where: str) -> Mapping:
+    """``spec`` with the deprecated Gaussian key ``mean`` read as ``loc``."""
+    if kind != "gaussian" or "mean" not in spec:
+        return spec
+    if "loc" in spec:
+        raise InvalidParameterError(f"{where}: give loc (mean is its deprecated name), not both")
+    warnings.warn(
+        f"{where}.mean: the key 'mean' of a gaussian is deprecated, write 'loc'",
+        FutureWarning,
+        stacklevel=3,
+    )
+    renamed = {k: v for k, v in spec.items() if k != "mean"}
+    renamed["loc"] = spec["mean"]
+    return renamed
 
 
 def load_noise_file(path: str | Path) -> dict[str, NoiseModel]:

@@ -22,13 +22,15 @@ FULL = os.environ.get("CRLB_FULL") == "1"
 
 REGULAR = [
     Gaussian(1.0),
-    Gaussian(2.0, mean=-3.0),
-    ExGaussian(1.0, 3.0),
-    ExGaussian(0.5, 0.01, loc=1.0),
-    los_nlos(0.3, Gaussian(1.0), ExGaussian(1.0, 5.0)),
-    Mixture([Gaussian(1.0), Gaussian(3.0, 4.0), ExGaussian(2.0, 2.0)], [0.2, 0.5, 0.3]),
+    Gaussian(2.0, loc=-3.0),
+    ExGaussian(1.0, tau=3.0),
+    ExGaussian(0.5, tau=0.01, loc=1.0),
+    los_nlos(0.3, Gaussian(1.0), ExGaussian(1.0, tau=5.0)),
+    Mixture(
+        [Gaussian(1.0), Gaussian(3.0, loc=4.0), ExGaussian(2.0, tau=2.0)], weights=[0.2, 0.5, 0.3]
+    ),
 ]
-IRREGULAR = [Exponential(2.0), Uniform(-1.0, 1.0)]
+IRREGULAR = [Exponential(2.0), Uniform(-1.0, high=1.0)]
 
 
 def _grid(p: ExGaussian) -> np.ndarray:
@@ -40,15 +42,15 @@ def _grid(p: ExGaussian) -> np.ndarray:
 
 
 @pytest.mark.parametrize("sigma", SIGMAS)
-@pytest.mark.parametrize("mean", [0.0, -2.5])
-def test_gaussian_matches_scipy(sigma: float, mean: float) -> None:
-    p = Gaussian(sigma, mean=mean * sigma)
+@pytest.mark.parametrize("loc", [0.0, -2.5])
+def test_gaussian_matches_scipy(sigma: float, loc: float) -> None:
+    p = Gaussian(sigma, loc=loc * sigma)
     x = p.mean + sigma * np.linspace(-30, 30, 121)
     ref = stats.norm(p.mean, sigma)
     # Same formula up to the order of rounding: a few ulps of |logpdf| <= 460.
     np.testing.assert_allclose(p.logpdf(x), ref.logpdf(x), rtol=1e-14, atol=1e-13)
     np.testing.assert_allclose(p.pdf(x), ref.pdf(x), rtol=1e-12)
-    assert (p.mean, p.var) == (mean * sigma, sigma**2)
+    assert (p.mean, p.var) == (loc * sigma, sigma**2)
 
 
 @pytest.mark.parametrize("sigma", SIGMAS)
@@ -56,7 +58,7 @@ def test_gaussian_matches_scipy(sigma: float, mean: float) -> None:
 @pytest.mark.parametrize("loc", [0.0, 2.5])
 def test_exgaussian_matches_scipy_exponnorm(sigma: float, ratio: float, loc: float) -> None:
     tau = ratio * sigma
-    p = ExGaussian(sigma, tau, loc=loc * sigma)
+    p = ExGaussian(sigma, tau=tau, loc=loc * sigma)
     ref = stats.exponnorm(ratio, loc=loc * sigma, scale=sigma)
     x = _grid(p)
     x_rel = x - p.loc
@@ -90,7 +92,7 @@ def _mp_exgauss_score(x: float, sigma: float, tau: float) -> mp.mpf:
 def test_exgaussian_far_tails_against_mpmath(ratio: float, z: float) -> None:
     """logpdf and score stay finite and accurate where pdf underflows (z in sigmas)."""
     sigma, tau = 1.0, ratio
-    p = ExGaussian(sigma, tau)
+    p = ExGaussian(sigma, tau=tau)
     with mp.workdps(40):
         ref_log = float(_mp_exgauss_logpdf(z, sigma, tau))
         ref_score = float(_mp_exgauss_score(z, sigma, tau))
@@ -121,7 +123,7 @@ def test_score_is_derivative_of_logpdf(model) -> None:
 @pytest.mark.parametrize("sigma", SIGMAS)
 @pytest.mark.parametrize("ratio", RATIOS)
 def test_exgaussian_score_finite_difference_grid(sigma: float, ratio: float) -> None:
-    p = ExGaussian(sigma, ratio * sigma)
+    p = ExGaussian(sigma, tau=ratio * sigma)
     x = _grid(p)
     h = 1e-4 * sigma  # as in test_score_is_derivative_of_logpdf (measured error 5e-10/sigma)
     fd = (p.logpdf(x + h) - p.logpdf(x - h)) / (2 * h)
@@ -130,7 +132,7 @@ def test_exgaussian_score_finite_difference_grid(sigma: float, ratio: float) -> 
 
 
 def test_exgaussian_score_limits() -> None:
-    p = ExGaussian(2.0, 3.0, loc=1.0)
+    p = ExGaussian(2.0, tau=3.0, loc=1.0)
     # Left: -(n - loc)/sigma^2 + O(1/|u|) -> relative 1e-10 at n - loc = -1e6 sigma.
     assert p.score(1.0 - 2e6) == pytest.approx(2e6 / 4.0, rel=1e-10)
     # Right: -1/tau + phi(u)/(sigma Phi(u)) = -1/tau exactly once phi(u) underflows.
@@ -138,9 +140,9 @@ def test_exgaussian_score_limits() -> None:
 
 
 def test_mixture_logpdf_and_score_against_direct_formula() -> None:
-    comps = [Gaussian(1.0), ExGaussian(1.0, 4.0), Gaussian(2.0, 3.0)]
+    comps = [Gaussian(1.0), ExGaussian(1.0, tau=4.0), Gaussian(2.0, loc=3.0)]
     w = [0.2, 0.5, 0.3]
-    m = Mixture(comps, w)
+    m = Mixture(comps, weights=w)
     x = np.linspace(-6, 20, 200)
     p = sum(wi * c.pdf(x) for wi, c in zip(w, comps))
     dp = sum(wi * c.pdf(x) * c.score(x) for wi, c in zip(w, comps))
@@ -150,7 +152,7 @@ def test_mixture_logpdf_and_score_against_direct_formula() -> None:
 
 
 def test_mixture_score_finite_where_pdf_underflows() -> None:
-    m = los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, 2.0))
+    m = los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, tau=2.0))
     x = np.array([-1e4, -100.0, 2e3, 1e5])
     assert np.all(m.pdf(x) == 0.0)
     s = m.score(x)
@@ -173,7 +175,7 @@ def test_pdf_integrates_to_one(model) -> None:
 
 
 def test_scalar_and_array_shapes() -> None:
-    p = ExGaussian(1.0, 2.0)
+    p = ExGaussian(1.0, tau=2.0)
     assert np.ndim(p.logpdf(0.5)) == 0 and np.ndim(p.score(0.5)) == 0
     assert p.logpdf(np.zeros((2, 3))).shape == (2, 3)
     assert p.score(np.zeros((2, 3))).shape == (2, 3)
@@ -184,8 +186,8 @@ def test_scalar_and_array_shapes() -> None:
 
 
 def test_models_are_hashable_and_equal_by_value() -> None:
-    a = los_nlos(0.25, Gaussian(1.0), ExGaussian(1.0, 3.0))
-    b = Mixture([Gaussian(1), ExGaussian(1, 3)], [0.25, 0.75])
+    a = los_nlos(0.25, Gaussian(1.0), ExGaussian(1.0, tau=3.0))
+    b = Mixture([Gaussian(1), ExGaussian(1, tau=3)], weights=[0.25, 0.75])
     assert a == b and hash(a) == hash(b)
     assert {Gaussian(1.0), Gaussian(1)} == {Gaussian(1.0)}
     assert isinstance(b.components, tuple) and isinstance(b.weights, tuple)
@@ -213,7 +215,7 @@ def test_exponential_is_irregular() -> None:
 
 
 def test_uniform_is_irregular() -> None:
-    p = Uniform(-1.0, 3.0)
+    p = Uniform(-1.0, high=3.0)
     reason = p.regularity()
     assert "not differentiable at n=-1 and n=3" in reason
     assert "jumps from 0 to 1/(high-low)=0.25 at both ends" in reason
@@ -222,10 +224,10 @@ def test_uniform_is_irregular() -> None:
 
 
 def test_mixture_regularity_follows_positive_weight_components() -> None:
-    bad = Mixture([Gaussian(1.0), Exponential(1.0)], [0.5, 0.5])
+    bad = Mixture([Gaussian(1.0), Exponential(1.0)], weights=[0.5, 0.5])
     assert bad.regularity().startswith("component 1 (Exponential(tau=1.0, loc=0.0), weight 0.5)")
     assert "not differentiable at n=0" in bad.regularity()
-    ignored = Mixture([Gaussian(1.0), Uniform(0.0, 1.0)], [1.0, 0.0])
+    ignored = Mixture([Gaussian(1.0), Uniform(0.0, high=1.0)], weights=[1.0, 0.0])
     assert ignored.regularity() is None
     assert ignored.support == (-math.inf, math.inf)
     assert ignored.mean == 0.0 and ignored.var == 1.0
@@ -233,7 +235,7 @@ def test_mixture_regularity_follows_positive_weight_components() -> None:
 
 
 def test_mixture_of_irregular_components_outside_support() -> None:
-    m = Mixture([Uniform(0.0, 1.0), Exponential(1.0, loc=2.0)], [0.5, 0.5])
+    m = Mixture([Uniform(0.0, high=1.0), Exponential(1.0, loc=2.0)], weights=[0.5, 0.5])
     assert m.support == (0.0, math.inf)
     assert m.logpdf(-1.0) == -math.inf and m.pdf(0.5) == 0.5
     assert np.isnan(m.score(-1.0))
@@ -260,13 +262,13 @@ def test_mean_and_var_against_sample_moments(model) -> None:
 
 
 def test_sampling_is_reproducible() -> None:
-    m = los_nlos(0.4, Gaussian(1.0), ExGaussian(1.0, 2.0))
+    m = los_nlos(0.4, Gaussian(1.0), ExGaussian(1.0, tau=2.0))
     np.testing.assert_array_equal(m.sample(10, rng=7), m.sample(10, rng=7))
     assert not np.array_equal(m.sample(10, rng=7), m.sample(10, rng=8))
 
 
 def test_mixture_sample_uses_the_weights() -> None:
-    m = Mixture([Uniform(0.0, 1.0), Uniform(10.0, 11.0)], [0.25, 0.75])
+    m = Mixture([Uniform(0.0, high=1.0), Uniform(10.0, high=11.0)], weights=[0.25, 0.75])
     n = 40_000
     frac = np.mean(m.sample(n, rng=3) > 5.0)
     assert abs(frac - 0.75) < 5 * math.sqrt(0.25 * 0.75 / n)  # binomial standard error
@@ -281,16 +283,16 @@ def test_mixture_sample_uses_the_weights() -> None:
         (lambda: Gaussian(0.0), r"Gaussian: sigma must be > 0, got 0\.0"),
         (lambda: Gaussian(-1.0), r"sigma must be > 0, got -1\.0"),
         (lambda: Gaussian(math.nan), r"sigma must be finite, got nan"),
-        (lambda: Gaussian(1.0, mean=math.inf), r"mean must be finite, got inf"),
+        (lambda: Gaussian(1.0, loc=math.inf), r"Gaussian: loc must be finite, got inf"),
         (lambda: Gaussian("1"), r"sigma must be a real number, got '1'"),
         (lambda: Gaussian(True), r"sigma must be a real number, got True"),
-        (lambda: ExGaussian(1.0, 0.0), r"tau must be > 0, got 0\.0 \(tau -> 0 is the Gaussian"),
-        (lambda: ExGaussian(1.0, -2.0), r"ExGaussian: tau must be > 0, got -2\.0"),
-        (lambda: ExGaussian(-1.0, 2.0), r"ExGaussian: sigma must be > 0, got -1\.0"),
-        (lambda: ExGaussian(1.0, 2.0, loc=math.nan), r"loc must be finite, got nan"),
+        (lambda: ExGaussian(1.0, tau=0.0), r"tau must be > 0, got 0\.0 \(tau -> 0 is the Gaussian"),
+        (lambda: ExGaussian(1.0, tau=-2.0), r"ExGaussian: tau must be > 0, got -2\.0"),
+        (lambda: ExGaussian(-1.0, tau=2.0), r"ExGaussian: sigma must be > 0, got -1\.0"),
+        (lambda: ExGaussian(1.0, tau=2.0, loc=math.nan), r"loc must be finite, got nan"),
         (lambda: Exponential(0.0), r"Exponential: tau must be > 0, got 0\.0"),
-        (lambda: Uniform(1.0, 1.0), r"low must be < high, got low=1\.0, high=1\.0"),
-        (lambda: Uniform(0.0, math.inf), r"Uniform: high must be finite, got inf"),
+        (lambda: Uniform(1.0, high=1.0), r"low must be < high, got low=1\.0, high=1\.0"),
+        (lambda: Uniform(0.0, high=math.inf), r"Uniform: high must be finite, got inf"),
     ],
 )
 def test_bad_parameters(make, match: str) -> None:
@@ -315,23 +317,23 @@ def test_bad_parameters(make, match: str) -> None:
 )
 def test_bad_mixture(components, weights, match: str) -> None:
     with pytest.raises(InvalidParameterError, match=match):
-        Mixture(components, weights)
+        Mixture(components, weights=weights)
 
 
 def test_weights_sum_tolerance() -> None:
-    Mixture([Gaussian(1.0)] * 3, [0.1, 0.2, 0.7])  # sums to 1 + 1e-16 in floating point
-    Mixture([Gaussian(1.0)] * 2, [0.5, 0.5 + 0.9e-12])
+    Mixture([Gaussian(1.0)] * 3, weights=[0.1, 0.2, 0.7])  # sums to 1 + 1e-16 in floating point
+    Mixture([Gaussian(1.0)] * 2, weights=[0.5, 0.5 + 0.9e-12])
     with pytest.raises(InvalidParameterError, match="must sum to 1"):
-        Mixture([Gaussian(1.0)] * 2, [0.5, 0.5 + 2e-12])
+        Mixture([Gaussian(1.0)] * 2, weights=[0.5, 0.5 + 2e-12])
 
 
 @pytest.mark.parametrize("alpha", [-0.1, 1.1, math.nan, math.inf])
 def test_los_nlos_bad_alpha(alpha: float) -> None:
     with pytest.raises(InvalidParameterError, match="alpha must be"):
-        los_nlos(alpha, Gaussian(1.0), ExGaussian(1.0, 1.0))
+        los_nlos(alpha, Gaussian(1.0), ExGaussian(1.0, tau=1.0))
 
 
 def test_los_nlos_weights() -> None:
-    m = los_nlos(0.0, Gaussian(1.0), ExGaussian(1.0, 1.0))
+    m = los_nlos(0.0, Gaussian(1.0), ExGaussian(1.0, tau=1.0))
     assert m.weights == (0.0, 1.0) and len(m.active()) == 1
-    assert m.logpdf(0.3) == ExGaussian(1.0, 1.0).logpdf(0.3)
+    assert m.logpdf(0.3) == ExGaussian(1.0, tau=1.0).logpdf(0.3)
