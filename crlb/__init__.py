@@ -7,7 +7,7 @@ bound, a cooperative particle filter and design tools.
 
 >>> import crlb
 >>> G = crlb.random_network(25, 5, radius=0.45, size=1.0, rng=1)
->>> noise = crlb.los_nlos(0.5, crlb.Gaussian(0.01), crlb.ExGaussian(0.01, 0.05))
+>>> noise = crlb.los_nlos(0.5, crlb.Gaussian(0.01), crlb.ExGaussian(0.01, tau=0.05))
 >>> b = crlb.network_bounds(G, noise)
 >>> b.rmse.shape, bool(b.localizable.all())
 ((25,), True)

@@ -79,8 +79,8 @@ def test_heterogeneous_links_sum_per_class():
                 G.add_edge(k, f"sat{i}", link_class="sat")
     for *_, d in G.edges(data=True):
         d.setdefault("link_class", "veh")
-    veh = los_nlos(0.6, Gaussian(1.0), ExGaussian(1.0, 4.0))
-    sat = los_nlos(0.8, Gaussian(10.0), ExGaussian(10.0, 5.0))
+    veh = los_nlos(0.6, Gaussian(1.0), ExGaussian(1.0, tau=4.0))
+    sat = los_nlos(0.8, Gaussian(10.0), ExGaussian(10.0, tau=5.0))
     F = fisher_matrix(G, {"veh": veh, "sat": sat})
     expected = fisher_information(veh) * geometry_matrix(G, link_class="veh") + fisher_information(
         sat
@@ -147,9 +147,9 @@ def test_separation_principle_by_monte_carlo_of_the_score():
     """
     G = _mixed_modality_network()
     noise = {
-        "rng": los_nlos(0.5, Gaussian(0.5), ExGaussian(0.5, 2.0)),
-        "aoa": los_nlos(0.7, Gaussian(0.02), ExGaussian(0.02, 0.05)),
-        "rss": los_nlos(0.6, Gaussian(2.0), ExGaussian(2.0, 4.0)),
+        "rng": los_nlos(0.5, Gaussian(0.5), ExGaussian(0.5, tau=2.0)),
+        "aoa": los_nlos(0.7, Gaussian(0.02), ExGaussian(0.02, tau=0.05)),
+        "rss": los_nlos(0.6, Gaussian(2.0), ExGaussian(2.0, tau=4.0)),
     }
     F = fisher_matrix(G, noise)
     reg = default_modalities()

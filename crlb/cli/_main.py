@@ -62,9 +62,9 @@ def _components(args: argparse.Namespace):
     from crlb.noise import ExGaussian, Gaussian
 
     los = Gaussian(args.sigma)
-    nlos = ExGaussian(args.sigma, args.tau)
+    nlos = ExGaussian(args.sigma, tau=args.tau)
     if args.nlos == "gaussian":
-        nlos = Gaussian(float(np.sqrt(nlos.var)), mean=nlos.mean)
+        nlos = Gaussian(float(np.sqrt(nlos.var)), loc=nlos.mean)
     return los, nlos
 
 
@@ -185,7 +185,7 @@ def run_demo(args: argparse.Namespace) -> None:
     from crlb.network import random_network
     from crlb.noise import ExGaussian, Gaussian, los_nlos
 
-    los, nlos = Gaussian(1.0), ExGaussian(1.0, 5.0)
+    los, nlos = Gaussian(1.0), ExGaussian(1.0, tau=5.0)
     alphas = np.array([0.1, 0.3, 0.5, 0.7, 0.9, 1.0])
     g = los_nlos_information(alphas, los, nlos)
     G = random_network(20, 6, radius=40.0, size=100.0, rng=args.seed)

@@ -214,7 +214,7 @@ class DesignProblem:
     target: float
     alpha: float | tuple[float, ...] = 0.5
     los: NoiseModel = field(default_factory=lambda: Gaussian(1.0))
-    nlos: NoiseModel = field(default_factory=lambda: ExGaussian(1.0, 5.0))
+    nlos: NoiseModel = field(default_factory=lambda: ExGaussian(1.0, tau=5.0))
     statistic: str = "mean"
     reliability: float = 0.9
     max_anchors: int = 1000

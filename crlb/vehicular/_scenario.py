@@ -324,7 +324,7 @@ class Scenario:
         Examples
         --------
         >>> Scenario(alpha=1.0).noise_models()["veh"]
-        Gaussian(sigma=1.0, mean=0.0)
+        Gaussian(sigma=1.0, loc=0.0)
         """
         return {
             "veh": _mixture(self.alpha, self.sigma_r, self.tau),
@@ -340,8 +340,8 @@ def _mixture(alpha: float, sigma: float, tau: float):
     if alpha == 1.0:
         return Gaussian(sigma)
     if alpha == 0.0:
-        return ExGaussian(sigma, tau)
-    return los_nlos(alpha, Gaussian(sigma), ExGaussian(sigma, tau))
+        return ExGaussian(sigma, tau=tau)
+    return los_nlos(alpha, Gaussian(sigma), ExGaussian(sigma, tau=tau))
 
 
 def _resolve_constellation(spec, week: int | None) -> tuple[tuple[Almanac, int], ...]:

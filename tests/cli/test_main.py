@@ -31,7 +31,7 @@ def test_g_json_matches_library(capsys):
     code, out, _ = run(capsys, "g", "--alpha", "0.2", "0.8", "--sigma", "2", "--tau", "3", "--json")
     assert code == 0
     rows = json.loads(out)["rows"]
-    expected = fisher_information(los_nlos(0.2, Gaussian(2.0), ExGaussian(2.0, 3.0)))
+    expected = fisher_information(los_nlos(0.2, Gaussian(2.0), ExGaussian(2.0, tau=3.0)))
     assert rows[0]["g"] == pytest.approx(expected, rel=1e-12)
     assert [r["alpha"] for r in rows] == [0.2, 0.8]
 

@@ -27,7 +27,7 @@ def test_anchors_json_equals_the_library_summary(capsys):
     )  # fmt: skip
     assert code == 0
     d = json.loads(out)
-    g = fisher_information(los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, 5.0)))  # the defaults
+    g = fisher_information(los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, tau=5.0)))  # the defaults
     assert d["g"] == pytest.approx(g, rel=1e-12) and d["levels"] == [10, 40]  # sorted
     assert d["rho"] == rho_torus(0.5, 1.0) and d["rho_kind"] == "torus"
     case = {"n_agents": 8, "n_anchors": 3, "radius": 0.5, "size": 1.0, "torus": True}

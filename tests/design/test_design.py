@@ -254,7 +254,7 @@ def test_confidence_intervals_cover(reliability):
 def test_exact_statistic_scales_as_sqrt_g_across_alpha():
     """Same deployments, noise at alpha_1 and alpha_2 through network_bounds: every
     per-agent bound differs by exactly sqrt(g2 / g1), so every statistic does."""
-    los, nlos = Gaussian(0.7), ExGaussian(0.7, 4.0)
+    los, nlos = Gaussian(0.7), ExGaussian(0.7, tau=4.0)
     a1, a2 = 0.15, 0.85
     g1 = fisher_information(los_nlos(a1, los, nlos))
     g2 = fisher_information(los_nlos(a2, los, nlos))
@@ -419,7 +419,7 @@ def test_bad_inputs_raise(kw, match):
 
 def test_irregular_noise_is_refused():
     with pytest.raises(IrregularDensityError):
-        small(nlos=Uniform(0.0, 3.0))
+        small(nlos=Uniform(0.0, high=3.0))
 
 
 def test_bad_design_arguments():

@@ -59,7 +59,7 @@ def single_agent_graph(p, refs, R, torus=None):
 def test_bound_map_equals_network_bounds(torus):
     rng = np.random.default_rng(4)
     anchors = rng.uniform(0, 50, (7, 2))
-    noise = los_nlos(0.4, Gaussian(0.5), ExGaussian(0.5, 3.0))
+    noise = los_nlos(0.4, Gaussian(0.5), ExGaussian(0.5, tau=3.0))
     x = np.linspace(1, 49, 9)
     y = np.linspace(2, 48, 7)
     Z = bound_map(x, y, anchors, radius=22.0, noise=noise, torus=torus)

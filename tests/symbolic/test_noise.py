@@ -33,15 +33,17 @@ def test_limits_of_g() -> None:
         f = sp.lambdify((n, sigma, tau), g0.function, modules="mpmath")
         one, three = mp.mpf(1), mp.mpf(3)  # mpf: Python would evaluate 1/3 in double
         ref = mp.quad(lambda x: f(x, one, three), [-mp.inf, -10, 0, 3, 15, 60, mp.inf])
-    assert fisher_information(ExGaussian(1.0, 3.0)) == pytest.approx(float(ref), rel=RTOL)
+    assert fisher_information(ExGaussian(1.0, tau=3.0)) == pytest.approx(float(ref), rel=RTOL)
 
 
 def test_alpha_derivative_closed_forms() -> None:
     assert sym.alpha_derivative_limit(0) == 0
     assert sp.simplify(sym.alpha_derivative_limit(1) - 2 * tau**2 / sigma**4) == 0
     # The numeric curve at the ends, with the cancellation floor of test_information.
-    _, dg = los_nlos_information([0.0, 1.0], Gaussian(1.5), ExGaussian(1.5, 4.0), derivative=True)
-    assert abs(dg[0]) < 1e-13 * (1 / 1.5**2 + fisher_information(ExGaussian(1.5, 4.0)))
+    _, dg = los_nlos_information(
+        [0.0, 1.0], Gaussian(1.5), ExGaussian(1.5, tau=4.0), derivative=True
+    )
+    assert abs(dg[0]) < 1e-13 * (1 / 1.5**2 + fisher_information(ExGaussian(1.5, tau=4.0)))
     assert dg[1] == pytest.approx(2 * 4.0**2 / 1.5**4, rel=RTOL)
 
 
@@ -49,7 +51,7 @@ def test_exgaussian_density_matches_numeric_model() -> None:
     f = sp.lambdify((n, sigma, tau), sym.exgaussian_density(), modules=["scipy", "numpy"])
     x = np.linspace(-5, 20, 101)
     # Same mathematical density, different formulas; rounding of moderate terms.
-    np.testing.assert_allclose(f(x, 1.3, 2.0), ExGaussian(1.3, 2.0).pdf(x), rtol=1e-12)
+    np.testing.assert_allclose(f(x, 1.3, 2.0), ExGaussian(1.3, tau=2.0).pdf(x), rtol=1e-12)
     g = sp.lambdify((n, sigma), sym.gaussian_density(), modules="numpy")
     np.testing.assert_allclose(g(x, 1.3), Gaussian(1.3).pdf(x), rtol=1e-13)
 
@@ -105,8 +107,8 @@ def test_numeric_curve_against_quadrature_of_symbolic_integrands(sg, t, alphas) 
     form of the dg integrand is 0/0 where the Gaussian underflows, while the
     integrand is not negligible there: test_alpha_derivative_closed_forms covers it.)"""
     f = sym.numeric_integrands()
-    g, dg = los_nlos_information(list(alphas), Gaussian(sg), ExGaussian(sg, t), derivative=True)
-    floor = 1e-13 * (1 / sg**2 + fisher_information(ExGaussian(sg, t)))
+    g, dg = los_nlos_information(list(alphas), Gaussian(sg), ExGaussian(sg, tau=t), derivative=True)
+    floor = 1e-13 * (1 / sg**2 + fisher_information(ExGaussian(sg, tau=t)))
     lo, hi = -25 * sg, 25 * sg + 45 * t
     pts = [k * sg for k in (-10, -3, -1, 0, 1, 3, 10)] + [k * t for k in (1, 5, 20)]
     pts = sorted(x for x in set(pts) if lo < x < hi)
@@ -126,7 +128,7 @@ def test_numeric_curve_against_quadrature_of_symbolic_integrands(sg, t, alphas) 
 def test_one_point_against_mpmath_of_symbolic_integrands() -> None:
     """The same comparison at 30 digits (mpmath lambdification), at one point."""
     f = sym.numeric_integrands("mpmath")
-    g, dg = los_nlos_information(0.4, Gaussian(1.0), ExGaussian(1.0, 3.0), derivative=True)
+    g, dg = los_nlos_information(0.4, Gaussian(1.0), ExGaussian(1.0, tau=3.0), derivative=True)
     with mp.workdps(30):
         # mpf arguments, or Python would evaluate sigma/tau etc. in double first.
         args = (mp.mpf(0.4), mp.mpf(1), mp.mpf(3))
@@ -143,7 +145,7 @@ def test_numpy_integrands_match_numeric_model() -> None:
     f = sym.numeric_integrands()
     x = np.linspace(-8, 15, 200)
     for a in (0.0, 0.4, 1.0):
-        m = los_nlos(a, Gaussian(1.0), ExGaussian(1.0, 2.0))
+        m = los_nlos(a, Gaussian(1.0), ExGaussian(1.0, tau=2.0))
         np.testing.assert_allclose(f.density(x, a, 1.0, 2.0), m.pdf(x), rtol=1e-12)
         np.testing.assert_allclose(
             f.g_integrand(x, a, 1.0, 2.0), m.pdf(x) * m.score(x) ** 2, rtol=1e-9, atol=1e-300

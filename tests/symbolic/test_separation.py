@@ -126,8 +126,8 @@ def test_gaussian_g_matches_numeric_core():
 @pytest.mark.parametrize(("sd", "tau"), [(1.0, 3.0), (10.0, 5.0), (0.5, 0.05)])
 def test_mixture_limits_match_numeric_core(sd, tau):
     s, t = symnoise.sigma, symnoise.tau
-    los, exg = crlb.Gaussian(sd), crlb.ExGaussian(sd, tau)
-    gauss_nlos = crlb.Gaussian(math.sqrt(sd**2 + tau**2), mean=tau)
+    los, exg = crlb.Gaussian(sd), crlb.ExGaussian(sd, tau=tau)
+    gauss_nlos = crlb.Gaussian(math.sqrt(sd**2 + tau**2), loc=tau)
     one = float(mixture_information_limit(1).subs(s, sd))
     # at alpha = 1 the core returns the closed form of the LOS Gaussian: equal to rounding
     assert crlb.los_nlos_information(1.0, los, exg) == pytest.approx(one, rel=1e-14)

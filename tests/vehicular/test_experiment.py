@@ -293,7 +293,7 @@ def test_figure_scripts_run_quick(name, tmp_path):
 
 
 def test_package_exports_are_importable():
-    assert crlb.ExGaussian(1.0, 5.0).mean == 5.0
+    assert crlb.ExGaussian(1.0, tau=5.0).mean == 5.0
 
 
 def test_command_line_overrides_and_saved_run(tmp_path):

@@ -46,8 +46,8 @@ def _mixture_logpdf(n, s, tau, alpha):
     if alpha == 1.0:
         return crlb.Gaussian(s).logpdf(n)
     if alpha == 0.0:
-        return crlb.ExGaussian(s, tau).logpdf(n)
-    return crlb.los_nlos(alpha, crlb.Gaussian(s), crlb.ExGaussian(s, tau)).logpdf(n)
+        return crlb.ExGaussian(s, tau=tau).logpdf(n)
+    return crlb.los_nlos(alpha, crlb.Gaussian(s), crlb.ExGaussian(s, tau=tau)).logpdf(n)
 
 
 # ----------------------------------------------------------------------------- the kernel
@@ -141,7 +141,7 @@ def test_weight_update_in_log_space_equals_the_direct_product():
         s = np.sqrt(links["sig2"][l] + v)
         n = links["theta"][l] - np.sqrt(r2)
         a, tau = links["alpha"][l], links["tau"][l]
-        pdf = [a * crlb.Gaussian(si).pdf(ni) + (1 - a) * crlb.ExGaussian(si, tau).pdf(ni)
+        pdf = [a * crlb.Gaussian(si).pdf(ni) + (1 - a) * crlb.ExGaussian(si, tau=tau).pdf(ni)
                for ni, si in zip(n, s)]  # fmt: skip
         direct[k] *= np.ravel(pdf)
     assert direct.min() > 1e-30  # the direct route is meaningful here
@@ -168,7 +168,7 @@ def test_phi_recursion_equals_brute_force_enumeration():
     pi = np.array([alpha, 1 - alpha])
     for i in range(K):
         n = np.array(thetas) - abs(px[0, i])
-        lik = np.stack([crlb.Gaussian(sigma).pdf(n), crlb.ExGaussian(sigma, tau).pdf(n)], 1)
+        lik = np.stack([crlb.Gaussian(sigma).pdf(n), crlb.ExGaussian(sigma, tau=tau).pdf(n)], 1)
         joint, last_los = 0.0, 0.0
         for z in itertools.product((0, 1), repeat=len(thetas)):  # 0 = LOS
             p = pi[z[0]] * lik[0, z[0]]
@@ -188,7 +188,7 @@ def test_product_is_folded_before_it_underflows():
     links = _links(k=np.zeros(L), j=np.arange(L), theta=100.0, alpha=0.0, sig2=1.0, tau=5.0)
     phi = np.zeros((1, L, K))
     inc = link_update(px, py, links, phi)[0]
-    one = crlb.ExGaussian(1.0, 5.0).logpdf(-200.0)[()]
+    one = crlb.ExGaussian(1.0, tau=5.0).logpdf(-200.0)[()]
     np.testing.assert_allclose(inc, L * one, rtol=1e-12)
 
 

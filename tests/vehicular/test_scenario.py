@@ -296,6 +296,6 @@ def test_mapping_errors_name_the_key():
 
 def test_noise_models_per_link_class():
     m = Scenario(alpha=0.5, sigma_r=2.0, tau=5.0, sigma_sat=10.0).noise_models()
-    assert m["veh"] == crlb.los_nlos(0.5, crlb.Gaussian(2.0), crlb.ExGaussian(2.0, 5.0))
-    assert m["sat"] == crlb.los_nlos(0.5, crlb.Gaussian(10.0), crlb.ExGaussian(10.0, 5.0))
-    assert Scenario(alpha=0.0).noise_models()["veh"] == crlb.ExGaussian(1.0, 5.0)
+    assert m["veh"] == crlb.los_nlos(0.5, crlb.Gaussian(2.0), crlb.ExGaussian(2.0, tau=5.0))
+    assert m["sat"] == crlb.los_nlos(0.5, crlb.Gaussian(10.0), crlb.ExGaussian(10.0, tau=5.0))
+    assert Scenario(alpha=0.0).noise_models()["veh"] == crlb.ExGaussian(1.0, tau=5.0)

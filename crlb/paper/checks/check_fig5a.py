@@ -51,8 +51,8 @@ TOL = 0.10  # "good approximation": within 10% (brief of issue 3)
 
 def nlos_models(tau: float, sigma: float = SIGMA) -> dict[str, object]:
     """The two NLOS densities of Fig. 5(a): ex-Gaussian and the Gaussian of equal mean, var."""
-    ex = ExGaussian(sigma, tau)
-    return {"ex-Gaussian": ex, "Gaussian": Gaussian(math.sqrt(ex.var), mean=ex.mean)}
+    ex = ExGaussian(sigma, tau=tau)
+    return {"ex-Gaussian": ex, "Gaussian": Gaussian(math.sqrt(ex.var), loc=ex.mean)}
 
 
 def curves(tau: float, alpha: np.ndarray) -> dict[str, np.ndarray]:

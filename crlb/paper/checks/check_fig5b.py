@@ -90,7 +90,9 @@ def _end_values(tau_: float, *, symbolic: bool) -> tuple[float, float]:
 
 def dg_curve(alphas: np.ndarray, tau_: float) -> tuple[np.ndarray, np.ndarray]:
     """``g`` and ``g'`` along ``alphas`` (quadrature of crlb.information)."""
-    return los_nlos_information(alphas, Gaussian(SIGMA), ExGaussian(SIGMA, tau_), derivative=True)
+    return los_nlos_information(
+        alphas, Gaussian(SIGMA), ExGaussian(SIGMA, tau=tau_), derivative=True
+    )
 
 
 def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
@@ -110,7 +112,7 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
     test_alphas = (0.01, 0.5, 0.99) if quick else (0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99)
     rows: list[Row] = []
     for t in TAUS:
-        los, nlos = Gaussian(SIGMA), ExGaussian(SIGMA, t)
+        los, nlos = Gaussian(SIGMA), ExGaussian(SIGMA, tau=t)
         a = np.asarray(test_alphas)
         _, dg = dg_curve(a, t)
         sym = np.array([symbolic_dg(x, t) for x in a])

@@ -42,8 +42,8 @@ from crlb.paper import CheckResult, Row, check_main
 from .check_separation import Z_ENTRY, Z_SCALAR, score_moments, score_study
 
 NOISE = {
-    "veh": los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, 3.0)),  # m
-    "sat": los_nlos(0.5, Gaussian(10.0), ExGaussian(10.0, 5.0)),  # m
+    "veh": los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, tau=3.0)),  # m
+    "sat": los_nlos(0.5, Gaussian(10.0), ExGaussian(10.0, tau=5.0)),  # m
 }
 
 

@@ -53,9 +53,9 @@ Z_SCALAR = 4.0  # standard errors allowed on a scalar Monte Carlo comparison
 Z_ENTRY = 5.0  # on the largest of the matrix entries (see the module docstring)
 
 NOISE = {
-    "range": los_nlos(0.5, Gaussian(0.5), ExGaussian(0.5, 2.0)),  # m
-    "bearing": los_nlos(0.7, Gaussian(0.02), ExGaussian(0.02, 0.05)),  # rad
-    "rss": los_nlos(0.6, Gaussian(2.0), ExGaussian(2.0, 4.0)),  # dB
+    "range": los_nlos(0.5, Gaussian(0.5), ExGaussian(0.5, tau=2.0)),  # m
+    "bearing": los_nlos(0.7, Gaussian(0.02), ExGaussian(0.02, tau=0.05)),  # rad
+    "rss": los_nlos(0.6, Gaussian(2.0), ExGaussian(2.0, tau=4.0)),  # dB
 }
 
 

@@ -50,7 +50,7 @@ from crlb.noise import ExGaussian, Gaussian, los_nlos
 
 from ._common import figure_main, save_figure
 
-LOS, NLOS = Gaussian(1.0), ExGaussian(1.0, 5.0)
+LOS, NLOS = Gaussian(1.0), ExGaussian(1.0, tau=5.0)
 
 
 def _save(fig, out: Path, name: str) -> list[Path]:

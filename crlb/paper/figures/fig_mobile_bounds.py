@@ -45,7 +45,7 @@ SPEED = 13.4  # 30 mph [m/s]
 LANES = (0.0, 4.0, 8.0, 12.0)  # lane centre lines [m]; the first two drive east
 RADIUS, ANCHOR_RADIUS = 50.0, 30.0  # [m]
 NOISE = {
-    "veh": los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, 5.0)),
+    "veh": los_nlos(0.5, Gaussian(1.0), ExGaussian(1.0, tau=5.0)),
     "anchor": Gaussian(2.0),
 }
 
