@@ -269,8 +269,7 @@ def _add_sky_flags(p: argparse.ArgumentParser) -> None:
 
 
 def _almanac_and_week(args: argparse.Namespace):
-    from crlb.gnss import read_yuma
-    from crlb.gnss._orbits import PAPER_WEEK, gps_nominal
+    from crlb.gnss import PAPER_WEEK, gps_nominal, read_yuma
 
     if args.almanac:
         alm = read_yuma(args.almanac, week_rollover=args.week_rollover)

@@ -117,8 +117,15 @@ from numpy.typing import NDArray
 
 from crlb._lib.validate import fraction, integer, real
 from crlb.errors import InvalidParameterError
-from crlb.gnss import Almanac, read_yuma
-from crlb.gnss._orbits import PAPER_TOW, PAPER_WEEK, enu_positions, galileo_nominal, gps_nominal
+from crlb.gnss import (
+    PAPER_TOW,
+    PAPER_WEEK,
+    Almanac,
+    enu_positions,
+    galileo_nominal,
+    gps_nominal,
+    read_yuma,
+)
 from crlb.noise import ExGaussian, Gaussian, Mixture, los_nlos
 
 __all__ = [

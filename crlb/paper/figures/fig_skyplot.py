@@ -29,8 +29,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from crlb.gnss import Almanac, read_yuma
-from crlb.gnss._orbits import PAPER_TOW, PAPER_WEEK, azimuth_elevation, galileo_nominal, gps_nominal
+from crlb.gnss import (
+    PAPER_TOW,
+    PAPER_WEEK,
+    Almanac,
+    azimuth_elevation,
+    galileo_nominal,
+    gps_nominal,
+    read_yuma,
+)
 
 from ._common import figure_main, save_figure
 
