@@ -76,10 +76,12 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.frozen import freeze_arrays
 from crlb.errors import AlmanacFormatError, InvalidParameterError
 
+from ._time import SECONDS_PER_WEEK
+
 __all__ = [
-    "SECONDS_PER_WEEK",
     "Almanac",
     "AlmanacFormatError",
     "format_yuma",
@@ -87,18 +89,15 @@ __all__ = [
     "write_yuma",
 ]
 
-#: Length of a GPS week [s].
-SECONDS_PER_WEEK = 604800.0
-
 _FLOAT_FIELDS = ("e", "toa", "i", "omega_dot", "sqrt_a", "omega0", "omega", "m0", "af0", "af1")
 _INT_FIELDS = ("prn", "health", "week")
 
 
-def _frozen(values: ArrayLike, dtype: type, name: str) -> NDArray:
+def _column(values: ArrayLike, dtype: type, name: str) -> NDArray:
+    """A copy of ``values`` as a 1-D array of ``dtype`` (frozen with the rest in __post_init__)."""
     arr = np.array(values, dtype=dtype, ndmin=1)
     if arr.ndim != 1:
         raise InvalidParameterError(f"Almanac.{name} must be 1-D, got shape {arr.shape}")
-    arr.setflags(write=False)
     return arr
 
 
@@ -187,9 +186,9 @@ class Almanac:
                     raise InvalidParameterError(
                         f"Almanac.{name} must hold integers, got {raw.tolist()}"
                     )
-            object.__setattr__(self, name, _frozen(raw, np.int64, name))
+            object.__setattr__(self, name, _column(raw, np.int64, name))
         for name in _FLOAT_FIELDS:
-            object.__setattr__(self, name, _frozen(getattr(self, name), np.float64, name))
+            object.__setattr__(self, name, _column(getattr(self, name), np.float64, name))
         for name in (*_INT_FIELDS, *_FLOAT_FIELDS):
             if len(getattr(self, name)) != n:
                 raise InvalidParameterError(
@@ -222,6 +221,7 @@ class Almanac:
                     f"Almanac.labels has {len(labels)} entries, expected {n}"
                 )
             object.__setattr__(self, "labels", labels)
+        freeze_arrays(self)
 
     def _reject(self, name: str, bad: NDArray, what: str) -> None:
         if bad.size:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -12,10 +10,8 @@ from hypothesis import strategies as st
 from crlb.errors import CrlbError, InvalidParameterError
 from crlb.gnss import Almanac, AlmanacFormatError, format_yuma, read_yuma, write_yuma
 
-ALMANACS = Path("/work/shared/almanacs")
-needs_files = pytest.mark.skipif(
-    not ALMANACS.is_dir(), reason="sample almanacs /work/shared/almanacs not available"
-)
+from ._support import ALMANACS, needs_files
+
 FIELDS = ("prn", "health", "e", "toa", "week", "i", "omega_dot", "sqrt_a", "omega0", "omega",
           "m0", "af0", "af1")  # fmt: skip
 
@@ -289,6 +285,14 @@ def test_almanac_is_frozen_and_read_only():
         alm.e[0] = 0.5
     assert alm.af0.tolist() == [0.0, 0.0] and alm.labels == ("PRN 01", "PRN 02")
     assert repr(alm) == "Almanac(name='t', n_sat=2, week=2086)"
+    # identity equality (eq=False): comparing element arrays is the caller's choice
+    assert alm == alm and alm != Almanac(**small()) and isinstance(hash(alm), int)
+    # the arrays are copies: changing the input afterwards leaves the almanac as it was
+    raw = small()
+    raw["e"] = np.array(raw["e"], dtype=float)
+    copy = Almanac(**raw)
+    raw["e"][0] = 0.5
+    assert copy.e[0] != 0.5 and all(not getattr(copy, f).flags.writeable for f in FIELDS)
 
 
 def test_almanac_select_and_healthy():
