@@ -540,7 +540,35 @@ _WRITE_ORDER = (
 
 
 def format_yuma(almanac: Almanac, *, label: str = "PRN", modulo_1024: bool = False) -> str:
-    """Return the YUMA text of an almanac (see :func:`write_yuma`)."""
+    """The YUMA text of an almanac.
+
+    Parameters
+    ----------
+    almanac : Almanac
+        The elements to format.
+    label : {"PRN", "SVID"}
+        Word used in the record headers.
+    modulo_1024 : bool
+        Print week numbers modulo 1024 (see :func:`write_yuma`).
+
+    Returns
+    -------
+    str
+        One record per satellite, numbers in their shortest exact decimal form.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``label`` is not ``"PRN"`` or ``"SVID"``.
+
+    Examples
+    --------
+    >>> alm = Almanac(name="x", prn=[3], health=[0], e=[0.0], toa=[0.0], week=[2086],
+    ...               i=[0.95], omega_dot=[0.0], sqrt_a=[5153.7], omega0=[0.0],
+    ...               omega=[0.0], m0=[0.0])
+    >>> format_yuma(alm, modulo_1024=True).splitlines()[0]
+    '******** Week 38 almanac for PRN-03 ********'
+    """
     if label.upper() not in ("PRN", "SVID"):
         raise InvalidParameterError(f"label must be 'PRN' or 'SVID', got {label!r}")
     out = []
@@ -585,6 +613,13 @@ def write_yuma(
     -------
     pathlib.Path
         The written file.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``label`` is not ``"PRN"`` or ``"SVID"``.
+    OSError
+        If the file cannot be written.
 
     Notes
     -----

@@ -52,7 +52,9 @@ GPS_NOMINAL_WEEK = 703
 PAPER_WEEK = 1654
 
 
-def _resolve_epoch(week: int | None, toa: float | None, default: tuple[int, float]):
+def _resolve_epoch(
+    week: int | None, toa: float | None, default: tuple[int, float]
+) -> tuple[int, float]:
     if week is None:
         if toa is not None:
             raise InvalidParameterError(f"toa={toa!r} given without week")
@@ -145,6 +147,12 @@ def gps_nominal(week: int | None = None, toa: float | None = None) -> Almanac:
         24 circular orbits (e = 0, omega = 0, i = 55 deg, A = 26,559.7 km),
         PRNs 1..24 in the order A1..A4, B1..B4, ..., F1..F4 (placeholders: the
         standard assigns slots, not PRNs); ``labels`` hold the slot names.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``toa`` is given without ``week``, ``week`` is not a non-negative
+        integer, or ``toa`` is outside [0, 604800) s.
 
     Notes
     -----
@@ -253,6 +261,12 @@ def galileo_nominal(week: int | None = None, toa: float | None = None) -> Almana
         phase step 15 deg = 360 * 1 / 24 from one plane to the next. PRNs 1..24
         in slot order A01..A08, B01..B08, C01..C08 (placeholders; ``labels``
         hold the slot names).
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``toa`` is given without ``week``, ``week`` is not a non-negative
+        integer, or ``toa`` is outside [0, 604800) s.
 
     Notes
     -----

@@ -60,6 +60,12 @@ def enu_positions(
         ``-(s[:2] - p) / |s - p| ~ -cos(el) (sin az, cos az)`` with respect to
         p, the 2-D Jacobian row of the satellite.
 
+    Raises
+    ------
+    InvalidParameterError
+        If a week is not an integer, a time is not finite, or a week is more
+        than 512 weeks from the almanac's (see :func:`~crlb.gnss.positions`).
+
     Examples
     --------
     >>> from crlb.gnss import PAPER_TOW, gps_nominal
@@ -80,8 +86,28 @@ def azimuth_elevation(
 ) -> tuple[NDArray, NDArray]:
     """Azimuth and elevation [rad] of every satellite seen from a receiver.
 
-    Parameters are those of :func:`enu_positions`; returns ``(az, el)`` of
-    shape ``broadcast(week, tow).shape + (n_sat,)`` (see :func:`enu_to_az_el`).
+    Parameters
+    ----------
+    almanac : Almanac
+        The constellation.
+    week, tow : array_like
+        GPS week and time of week [s] (see :func:`~crlb.gnss.positions`).
+    lat, lon : float
+        Geodetic latitude and longitude of the receiver [deg].
+    height : float
+        Height of the receiver above the ellipsoid [m].
+
+    Returns
+    -------
+    az, el : ndarray, shape ``broadcast(week, tow).shape + (n_sat,)``
+        Azimuth (clockwise from north, in [0, 2 pi)) and elevation [rad]
+        (see :func:`~crlb.gnss.enu_to_az_el`).
+
+    Raises
+    ------
+    InvalidParameterError
+        If a week is not an integer, a time is not finite, or a week is more
+        than 512 weeks from the almanac's (see :func:`~crlb.gnss.positions`).
 
     Examples
     --------
@@ -122,6 +148,11 @@ def visible(
     ndarray of bool
         ``el > mask`` (and healthy).
 
+    Raises
+    ------
+    InvalidParameterError
+        If a mask is not finite, or for the times as in :func:`~crlb.gnss.positions`.
+
     Examples
     --------
     >>> from crlb.gnss import PAPER_TOW, gps_nominal
@@ -156,6 +187,11 @@ def mean_visible_count(el: ArrayLike, mask_range_deg: tuple[float, float]) -> ND
         \\operatorname{clip}((el_s - lo)/(hi - lo), 0, 1)`, the mean number of
         satellites a vehicle sees at one time step when its mask is redrawn at
         every step (the paper uses [55, 85] deg).
+
+    Raises
+    ------
+    InvalidParameterError
+        If the mask range does not satisfy low < high.
 
     Examples
     --------

@@ -55,7 +55,39 @@ _KEYS = {
 
 
 def noise_from_spec(spec: Mapping, where: str = "noise") -> NoiseModel:
-    """Build a noise model from a specification mapping (see the module docstring)."""
+    """Build a noise model from a specification mapping (see the module docstring).
+
+    Parameters
+    ----------
+    spec : Mapping
+        A table with a ``type`` key (``gaussian``, ``exgaussian``, ``uniform``,
+        ``los_nlos``, ``mixture``) and that type's parameters, in measurement
+        units; ``los_nlos`` and ``mixture`` nest further specifications.
+    where : str, default "noise"
+        The key path of ``spec`` in the caller's data, used in error messages.
+
+    Returns
+    -------
+    NoiseModel
+        The model the specification describes.
+
+    Raises
+    ------
+    InvalidParameterError
+        For a missing or unknown type or key, both ``loc`` and its deprecated
+        name ``mean``, or a parameter outside its domain; the message starts
+        with the key path (``noise.nlos.tau``).
+
+    Examples
+    --------
+    >>> noise_from_spec({"type": "los_nlos", "alpha": 0.5, "los": {"type": "gaussian", "sigma": 1},
+    ...                  "nlos": {"type": "exgaussian", "sigma": 1, "tau": 5}}).weights
+    (0.5, 0.5)
+    >>> noise_from_spec({"type": "exgaussian", "sigma": 1.0, "tau": 0.0}, "veh")
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: veh: ExGaussian: tau must be > 0, got 0.0 ...
+    """
     if not isinstance(spec, Mapping):
         raise InvalidParameterError(f"{where}: expected a table with a 'type' key, got {spec!r}")
     kind = spec.get("type")
@@ -111,7 +143,36 @@ def _renamed_keys(spec: Mapping, kind: str, where: str) -> Mapping:
 
 
 def load_noise_file(path: str | Path) -> dict[str, NoiseModel]:
-    """Read ``{link_class: model}`` from a TOML or JSON file."""
+    """Read ``{link_class: model}`` from a TOML or JSON file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The file: JSON if its suffix is ``.json``, TOML otherwise. Each top-level
+        table is a link class holding one specification (see :func:`noise_from_spec`).
+
+    Returns
+    -------
+    dict of str to NoiseModel
+        One model per link class, in file order.
+
+    Raises
+    ------
+    CrlbError
+        If the file cannot be read.
+    InvalidParameterError
+        If it is not valid TOML/JSON, holds no link class, or a specification is
+        invalid; the message names the file and the key path.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     f = pathlib.Path(d) / "noise.toml"
+    ...     _ = f.write_text("[sat]\\ntype = 'gaussian'\\nsigma = 10.0\\n")
+    ...     load_noise_file(f)
+    {'sat': Gaussian(sigma=10.0, loc=0.0)}
+    """
     path = Path(path)
     try:
         text = path.read_text()
