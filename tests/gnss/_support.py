@@ -10,11 +10,12 @@ from scipy.spatial.transform import Rotation
 
 from crlb.gnss import OMEGA_E, Almanac, gps_time, positions
 
-ALMANACS = Path("/work/shared/almanacs")
-
-
+# The sample almanacs live in the project's shared/ folder, beside the repository
+# (a CI clone gets a copy there too); /work/shared is where a developer machine has it.
+_CANDIDATES = (Path(__file__).resolve().parents[3] / "shared", Path("/work/shared"))
+ALMANACS = next((d / "almanacs" for d in _CANDIDATES if (d / "almanacs").is_dir()), _CANDIDATES[1])
 needs_files = pytest.mark.skipif(
-    not ALMANACS.is_dir(), reason="sample almanacs /work/shared/almanacs not available"
+    not ALMANACS.is_dir(), reason=f"sample almanacs not available (looked in {_CANDIDATES})"
 )
 
 
