@@ -76,10 +76,12 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.frozen import freeze_arrays
 from crlb.errors import AlmanacFormatError, InvalidParameterError
 
+from ._time import SECONDS_PER_WEEK
+
 __all__ = [
-    "SECONDS_PER_WEEK",
     "Almanac",
     "AlmanacFormatError",
     "format_yuma",
@@ -87,18 +89,15 @@ __all__ = [
     "write_yuma",
 ]
 
-#: Length of a GPS week [s].
-SECONDS_PER_WEEK = 604800.0
-
 _FLOAT_FIELDS = ("e", "toa", "i", "omega_dot", "sqrt_a", "omega0", "omega", "m0", "af0", "af1")
 _INT_FIELDS = ("prn", "health", "week")
 
 
-def _frozen(values: ArrayLike, dtype: type, name: str) -> NDArray:
+def _column(values: ArrayLike, dtype: type, name: str) -> NDArray:
+    """A copy of ``values`` as a 1-D array of ``dtype`` (frozen with the rest in __post_init__)."""
     arr = np.array(values, dtype=dtype, ndmin=1)
     if arr.ndim != 1:
         raise InvalidParameterError(f"Almanac.{name} must be 1-D, got shape {arr.shape}")
-    arr.setflags(write=False)
     return arr
 
 
@@ -187,9 +186,9 @@ class Almanac:
                     raise InvalidParameterError(
                         f"Almanac.{name} must hold integers, got {raw.tolist()}"
                     )
-            object.__setattr__(self, name, _frozen(raw, np.int64, name))
+            object.__setattr__(self, name, _column(raw, np.int64, name))
         for name in _FLOAT_FIELDS:
-            object.__setattr__(self, name, _frozen(getattr(self, name), np.float64, name))
+            object.__setattr__(self, name, _column(getattr(self, name), np.float64, name))
         for name in (*_INT_FIELDS, *_FLOAT_FIELDS):
             if len(getattr(self, name)) != n:
                 raise InvalidParameterError(
@@ -222,6 +221,7 @@ class Almanac:
                     f"Almanac.labels has {len(labels)} entries, expected {n}"
                 )
             object.__setattr__(self, "labels", labels)
+        freeze_arrays(self)
 
     def _reject(self, name: str, bad: NDArray, what: str) -> None:
         if bad.size:
@@ -540,7 +540,35 @@ _WRITE_ORDER = (
 
 
 def format_yuma(almanac: Almanac, *, label: str = "PRN", modulo_1024: bool = False) -> str:
-    """Return the YUMA text of an almanac (see :func:`write_yuma`)."""
+    """The YUMA text of an almanac.
+
+    Parameters
+    ----------
+    almanac : Almanac
+        The elements to format.
+    label : {"PRN", "SVID"}
+        Word used in the record headers.
+    modulo_1024 : bool
+        Print week numbers modulo 1024 (see :func:`write_yuma`).
+
+    Returns
+    -------
+    str
+        One record per satellite, numbers in their shortest exact decimal form.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``label`` is not ``"PRN"`` or ``"SVID"``.
+
+    Examples
+    --------
+    >>> alm = Almanac(name="x", prn=[3], health=[0], e=[0.0], toa=[0.0], week=[2086],
+    ...               i=[0.95], omega_dot=[0.0], sqrt_a=[5153.7], omega0=[0.0],
+    ...               omega=[0.0], m0=[0.0])
+    >>> format_yuma(alm, modulo_1024=True).splitlines()[0]
+    '******** Week 38 almanac for PRN-03 ********'
+    """
     if label.upper() not in ("PRN", "SVID"):
         raise InvalidParameterError(f"label must be 'PRN' or 'SVID', got {label!r}")
     out = []
@@ -585,6 +613,13 @@ def write_yuma(
     -------
     pathlib.Path
         The written file.
+
+    Raises
+    ------
+    InvalidParameterError
+        If ``label`` is not ``"PRN"`` or ``"SVID"``.
+    OSError
+        If the file cannot be written.
 
     Notes
     -----
