@@ -4,27 +4,26 @@
 (:class:`DesignProblem`) two ways, by the anchor scaling law and by exact
 CRLBs on random deployments, with confidence intervals;
 :func:`greedy_placement` picks anchor sites from candidates, and
-:func:`bound_map` draws the CRLB of one agent over the field.
+:func:`bound_map` maps the CRLB of one agent over the field. The figures of
+these results are in :mod:`crlb.plotting` (:func:`crlb.plotting.plot_design`,
+:func:`crlb.plotting.plot_feasible_region`, :func:`crlb.plotting.plot_bound_map`).
+
+==================  ============================================================
+module              holds
+==================  ============================================================
+``_problem``        :class:`DesignProblem`, :func:`parse_statistic`
+``_statistics``     per-deployment statistics and Wilson intervals
+``_curves``         :class:`DesignCurve`: the statistic against M
+``_search``         :func:`search_many`, :func:`smallest_meeting`
+``_result``         :class:`DesignResult` and its JSON and text reports
+``_design``         :func:`design_task`, :func:`law_curve`, :func:`exact_curve`,
+                    :func:`design`
+``_placement``      :func:`greedy_placement`, :func:`bound_at`, :func:`bound_map`
+==================  ============================================================
 """
 
-from ._design import (
-    DesignCurve,
-    DesignProblem,
-    DesignResult,
-    deployment_statistic,
-    design,
-    design_task,
-    exact_curve,
-    law_curve,
-    min_replicates,
-    parse_statistic,
-    plot_design,
-    plot_feasible_region,
-    search_many,
-    smallest_meeting,
-    summarize_bounds,
-    wilson_interval,
-)
+from ._curves import DesignCurve
+from ._design import design, design_task, exact_curve, law_curve
 from ._placement import (
     OBJECTIVES,
     Placement,
@@ -33,8 +32,11 @@ from ._placement import (
     deployment_graph,
     greedy_placement,
     placement_objective,
-    plot_bound_map,
 )
+from ._problem import DesignProblem, parse_statistic, statistic_label
+from ._result import DesignResult
+from ._search import search_many, smallest_meeting
+from ._statistics import deployment_statistic, min_replicates, summarize_bounds, wilson_interval
 
 __all__ = [
     "OBJECTIVES",
@@ -54,11 +56,9 @@ __all__ = [
     "min_replicates",
     "parse_statistic",
     "placement_objective",
-    "plot_bound_map",
-    "plot_design",
-    "plot_feasible_region",
     "search_many",
     "smallest_meeting",
+    "statistic_label",
     "summarize_bounds",
     "wilson_interval",
 ]

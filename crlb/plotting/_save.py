@@ -1,13 +1,19 @@
-"""Saving figures the same way everywhere: a PNG for reports and a vector PDF.
+"""Saving figures the same way everywhere: one resolution for rasters, vector PDFs.
 
-Used by the figure scripts (``figures/``) and by the library's own plotting
-functions, so every figure crlb writes has the same resolution and formats.
+Used by the figure scripts (:mod:`crlb.paper.figures`) and by every plotting
+function of :mod:`crlb.plotting`, so every figure crlb writes has the same
+resolution and formats. It works for figures built with the object-oriented
+API (:class:`matplotlib.figure.Figure`, which never selects a backend) and for
+figures made with pyplot, which it closes.
 """
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Any
+
+from crlb.errors import InvalidParameterError
 
 __all__ = ["DPI", "DRAFT_DPI", "save_figure"]
 
@@ -16,20 +22,27 @@ DPI = 200
 #: PNG resolution of a draft (quick runs, tests).
 DRAFT_DPI = 80
 
+# formats whose resolution is set by dpi (the others are vector)
+_RASTER = {"png", "jpg", "jpeg", "tif", "tiff", "webp", "raw", "rgba"}
 
-def save_figure(fig: Any, out_dir: str | Path, name: str, *, draft: bool = False, **kw: Any):
-    """Write ``out_dir/name.png`` and ``out_dir/name.pdf``, then close the figure.
+
+def save_figure(
+    fig: Any, out: str | Path, name: str | None = None, *, draft: bool = False, **kw: Any
+) -> list[Path]:
+    """Write a figure as ``out/name.png`` and ``out/name.pdf``, or as the single file ``out``.
 
     Parameters
     ----------
     fig : matplotlib.figure.Figure
-        The figure (closed afterwards).
-    out_dir : str or Path
-        Directory, created if needed.
-    name : str
-        File name without extension.
+        The figure. One made by pyplot is closed afterwards (pyplot forgets
+        it); a plain :class:`~matplotlib.figure.Figure` needs no closing.
+    out : str or Path
+        With ``name``: the directory, created if needed. Without: the file to
+        write, its format given by its suffix (``.png``, ``.pdf``, ``.svg``...).
+    name : str, optional
+        File name without extension: write the PNG and the PDF.
     draft : bool
-        PNG at :data:`DRAFT_DPI` instead of :data:`DPI` (quick runs).
+        Raster at :data:`DRAFT_DPI` instead of :data:`DPI` (quick runs).
     **kw
         More keywords of :meth:`~matplotlib.figure.Figure.savefig`
         (e.g. ``bbox_inches="tight"``).
@@ -37,14 +50,49 @@ def save_figure(fig: Any, out_dir: str | Path, name: str, *, draft: bool = False
     Returns
     -------
     list of Path
-        The PNG and the PDF.
-    """
-    import matplotlib.pyplot as plt
+        The files written (PNG then PDF, or the single file).
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = [out / f"{name}.png", out / f"{name}.pdf"]
-    fig.savefig(paths[0], dpi=DRAFT_DPI if draft else DPI, **kw)
-    fig.savefig(paths[1], **kw)
-    plt.close(fig)
+    Raises
+    ------
+    InvalidParameterError
+        Without ``name``, ``out`` has no suffix to tell the format.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from matplotlib.figure import Figure
+    >>> fig = Figure(figsize=(2.0, 1.0))
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     png, pdf = save_figure(fig, tmp, "demo")
+    ...     (single,) = save_figure(fig, Path(tmp) / "demo.svg")
+    ...     names = [png.name, pdf.name, single.name]
+    >>> names
+    ['demo.png', 'demo.pdf', 'demo.svg']
+    """
+    dpi = DRAFT_DPI if draft else DPI
+    if name is None:
+        path = Path(out)
+        fmt = path.suffix.lower().lstrip(".")
+        if not fmt:
+            raise InvalidParameterError(
+                f"cannot tell the figure format of {str(path)!r}: give a suffix such as .png or "
+                ".pdf (or a directory and a name for both)"
+            )
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, **({"dpi": dpi} if fmt in _RASTER else {}), **kw)
+        paths = [path]
+    else:
+        folder = Path(out)
+        folder.mkdir(parents=True, exist_ok=True)
+        paths = [folder / f"{name}.png", folder / f"{name}.pdf"]
+        fig.savefig(paths[0], dpi=dpi, **kw)
+        fig.savefig(paths[1], **kw)
+    _release(fig)
     return paths
+
+
+def _release(fig: Any) -> None:
+    """Close a figure pyplot manages (without importing pyplot for one it does not)."""
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    if pyplot is not None and getattr(fig.canvas, "manager", None) is not None:
+        pyplot.close(fig)

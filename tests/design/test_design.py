@@ -1,7 +1,7 @@
 """The design question: law answers against brute force over M and Theorem 2's
 eigenvalue trace, exact answers against direct enumeration of M, reproducibility,
 interval coverage, the separation principle across alpha, infeasible answers,
-bad inputs, JSON/text reports and figures."""
+bad inputs, JSON/text reports and the figure script."""
 
 import json
 import math
@@ -24,25 +24,22 @@ from crlb import (
     los_nlos_information,
     network_bounds,
 )
-from crlb.design import deployment_graph
-from crlb.design._design import (
+from crlb.design import (
     DesignProblem,
-    _Law,
-    _quantile_interval,
-    _task_points,
+    deployment_graph,
     design,
     design_task,
     exact_curve,
     law_curve,
     min_replicates,
     parse_statistic,
-    plot_design,
-    plot_feasible_region,
     search_many,
     smallest_meeting,
     summarize_bounds,
     wilson_interval,
 )
+from crlb.design._design import _Law, _task_points
+from crlb.design._statistics import _quantile_interval
 from crlb.scaling import anchor_law, rho_square, rho_torus
 from crlb.sweep import unit_seed
 
@@ -484,19 +481,6 @@ def test_text_and_dict_reports():
     assert s["upper"] <= res.problem.target
     law_text = design(small(), method="law").to_text()
     assert law_text.startswith("Answer by the scaling law (alpha = 0.5): M = ")
-
-
-def test_plots_write_png_and_pdf(tmp_path):
-    res = design(small(alpha=(0.3, 0.9), statistic="q80"), replicates=16, seed=0, workers=1,
-                 extra_m=[2, 4, 8, 16])  # fmt: skip
-    for ext in ("png", "pdf"):
-        for fn in (plot_design, plot_feasible_region):
-            path = tmp_path / f"{fn.__name__}.{ext}"
-            fn(res, path)
-            assert path.stat().st_size > 1000
-    one = design(small(), method="law")
-    plot_feasible_region(one, tmp_path / "law.png")
-    assert (tmp_path / "law.png").stat().st_size > 1000
 
 
 @settings(max_examples=60, deadline=None)

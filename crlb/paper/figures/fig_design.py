@@ -26,12 +26,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from crlb.bounds import position_bounds
 from crlb.design import (
@@ -41,14 +37,12 @@ from crlb.design import (
     design,
     greedy_placement,
     placement_objective,
-    plot_bound_map,
-    plot_design,
-    plot_feasible_region,
 )
 from crlb.fisher import fisher_matrix
 from crlb.noise import ExGaussian, Gaussian, los_nlos
+from crlb.plotting import plot_bound_map, plot_design, plot_feasible_region, save_figure
 
-from ._common import figure_main, save_figure
+from ._common import figure_main
 
 LOS, NLOS = Gaussian(1.0), ExGaussian(1.0, tau=5.0)
 
@@ -129,7 +123,8 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     (out / "fig_design.txt").write_text(res.to_text() + "\n")
 
     d = placement_panels(quick)
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11.0, 4.6))
+    fig = Figure(figsize=(11.0, 4.6))
+    ax1, ax2 = fig.subplots(1, 2)
     plot_bound_map(
         d["x"], d["y"], d["map"], d["worst"].sites, target=d["target"], agents=d["agents"],
         title=f"bound of a new agent; greedy (worst agent) layout of {len(d['worst'].chosen)} "
