@@ -7,8 +7,8 @@ given anchor layout: for every point of a grid, the CRLB RMSE of a single
 agent placed there that ranges to every anchor within ``radius`` and,
 optionally, to static cooperating devices. The map is ``inf`` exactly where
 the agent is not localizable (fewer than two links, or all its links
-collinear with it). :func:`plot_bound_map` draws it as a heat map in metres
-with the anchors and the target contour.
+collinear with it). :func:`crlb.plotting.plot_bound_map` draws it as a heat
+map in metres with the anchors and the target contour.
 
 :func:`greedy_placement` chooses ``K`` anchor sites out of a list of candidates,
 one at a time, each time the site that most improves an objective of the
@@ -39,13 +39,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import networkx as nx
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
+from crlb._lib.frozen import freeze_arrays
 from crlb._lib.validate import fraction, integer, positions_2d, positive
 from crlb.bounds import PositionBounds, position_bounds
 from crlb.errors import InvalidParameterError
@@ -61,7 +61,6 @@ __all__ = [
     "deployment_graph",
     "greedy_placement",
     "placement_objective",
-    "plot_bound_map",
 ]
 
 OBJECTIVES = {
@@ -351,67 +350,12 @@ def bound_map(
     return vals.reshape(len(ys), len(xs))
 
 
-def plot_bound_map(
-    x: ArrayLike,
-    y: ArrayLike,
-    rmse: ArrayLike,
-    anchors: ArrayLike,
-    path: str | Path | None = None,
-    *,
-    target: float | None = None,
-    agents: ArrayLike | None = None,
-    title: str | None = None,
-    ax=None,
-):
-    """Heat map of a bound map [m] with the anchors marked and the target contour.
-
-    Non-localizable points (``inf``) are drawn grey. Writes ``path`` (format
-    from its suffix) if given and returns the matplotlib figure.
-    """
-    import matplotlib
-
-    if ax is None:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import LogNorm
-
-    Z = np.asarray(rmse, dtype=float)
-    A = _points("anchors", anchors)
-    fig = ax.figure if ax is not None else plt.figure(figsize=(5.6, 4.6))
-    ax = ax if ax is not None else fig.add_subplot()
-    finite = Z[np.isfinite(Z)]
-    masked = np.ma.masked_invalid(np.where(np.isfinite(Z), Z, np.nan))
-    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.8")
-    if finite.size:
-        lo, hi = float(finite.min()), float(finite.max())
-        norm = LogNorm(lo, hi) if hi > 1.5 * lo else None
-        mesh = ax.pcolormesh(x, y, masked, cmap=cmap, norm=norm, shading="auto")
-        fig.colorbar(mesh, ax=ax, label="CRLB RMSE of an agent here [m]")
-        if target is not None and lo < target < hi:
-            cs = ax.contour(x, y, masked, levels=[target], colors="w", linewidths=1.4)
-            ax.clabel(cs, fmt=lambda v: f"target {v:g} m", fontsize=7)
-    else:
-        ax.pcolormesh(x, y, np.zeros_like(Z), cmap=matplotlib.colormaps["Greys"], vmin=0, vmax=5)
-    if agents is not None:
-        Ag = _points("agents", agents)
-        ax.scatter(Ag[:, 0], Ag[:, 1], s=8, c="k", marker=".", label="agents")
-    ax.scatter(A[:, 0], A[:, 1], s=60, c="tab:red", marker="^", edgecolors="k", label="anchors")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_aspect("equal")
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
-    ax.set_title(title or "Single-agent CRLB map (grey: not localizable)", fontsize=9)
-    if path is not None:
-        fig.savefig(path, dpi=130, bbox_inches="tight")
-    return fig
-
-
 # ---------------------------------------------------------------------------
 # Greedy placement
 # ---------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Placement:
     """Result of :func:`greedy_placement`.
 
@@ -437,6 +381,9 @@ class Placement:
     objective_name: str
     bounds: PositionBounds
     guarantee: str
+
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
 
 
 def placement_objective(bounds: PositionBounds, objective: str, F=None) -> float:

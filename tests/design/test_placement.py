@@ -27,7 +27,6 @@ from crlb.design._placement import (
     deployment_graph,
     greedy_placement,
     placement_objective,
-    plot_bound_map,
 )
 
 # The bound map and the greedy's Woodbury scores are exact linear algebra: they differ
@@ -176,17 +175,6 @@ def test_bound_map_bad_inputs(kwargs, match):
     anchors = base.pop("anchors")
     with pytest.raises(InvalidParameterError, match=match):
         bound_at([[0.5, 0.5]], anchors, **base)
-
-
-def test_plot_bound_map_writes_png_and_pdf(tmp_path):
-    anchors = np.array([[2.0, 2.0], [18.0, 3.0], [10.0, 17.0]])
-    x = y = np.linspace(0, 20, 41)
-    Z = bound_map(x, y, anchors, radius=14.0, noise=1.0)
-    assert np.isinf(Z).any() and np.isfinite(Z).any()
-    for ext in ("png", "pdf"):
-        path = tmp_path / f"map.{ext}"
-        plot_bound_map(x, y, Z, anchors, path, target=1.0, agents=[[5.0, 5.0]])
-        assert path.stat().st_size > 1000
 
 
 # ---------------------------------------------------------------- greedy placement
