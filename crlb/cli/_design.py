@@ -80,7 +80,8 @@ def add_design(p: argparse.ArgumentParser) -> None:
 
 
 def run_design(args: argparse.Namespace) -> None:
-    from crlb.design import DesignProblem, design, plot_design, plot_feasible_region
+    from crlb.design import DesignProblem, design
+    from crlb.plotting import plot_design, plot_feasible_region
     from crlb.sweep import sweep_options
 
     if args.alpha_range:
@@ -142,8 +143,9 @@ def add_placement(p: argparse.ArgumentParser) -> None:
 
 
 def run_placement(args: argparse.Namespace) -> None:
-    from crlb.design import bound_map, greedy_placement, plot_bound_map
+    from crlb.design import bound_map, greedy_placement
     from crlb.noise import los_nlos
+    from crlb.plotting import plot_bound_map
 
     agents, sites = _points(args.agents, "AGENTS"), _points(args.sites, "SITES")
     noise = los_nlos(args.alpha, *_components(args))
@@ -213,8 +215,9 @@ def add_bound_map(p: argparse.ArgumentParser) -> None:
 
 
 def run_bound_map(args: argparse.Namespace) -> None:
-    from crlb.design import bound_map, plot_bound_map
+    from crlb.design import bound_map
     from crlb.noise import los_nlos
+    from crlb.plotting import plot_bound_map
 
     anchors = _points(args.anchors, "ANCHORS")
     coop = _points(args.cooperators, "--cooperators") if args.cooperators else None
