@@ -15,12 +15,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from crlb.paper.checks.check_fig5a import SIGMA, TAUS, curves
 
@@ -45,7 +41,8 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     alpha = np.linspace(0.0, 1.0, 201 if quick else 2001)
-    fig, axes = plt.subplots(1, len(TAUS), figsize=(11.0, 3.6), sharey=True)
+    fig = Figure(figsize=(11.0, 3.6))
+    axes = fig.subplots(1, len(TAUS), sharey=True)
     with np.errstate(divide="ignore"):
         oracle = np.where(alpha > 0, SIGMA**2 / np.where(alpha > 0, alpha, 1.0), np.inf)
     for ax, tau in zip(axes, TAUS):

@@ -20,12 +20,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from crlb.paper.checks.check_fig5b import SIGMA, TAUS, dg_curve, symbolic_dg
 
@@ -51,7 +47,8 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     alpha = np.linspace(0.0, 0.999, 200 if quick else 2000)
     marks = np.linspace(0.05, 0.95, 7 if quick else 19)
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10.0, 4.2), width_ratios=(3, 2))
+    fig = Figure(figsize=(10.0, 4.2))
+    ax, ax2 = fig.subplots(1, 2, width_ratios=(3, 2))
     gap = np.logspace(-15, 0, 61 if quick else 301)
     for tau, color in zip(TAUS, ("tab:blue", "tab:orange", "tab:green")):
         _, dg_end = dg_curve(1.0 - gap[:-1], tau)

@@ -19,12 +19,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from crlb.paper.checks.check_agent_law import RADIUS, SIZE, N, study
 
@@ -57,7 +53,8 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     B = 20 if quick else 200
     levels = np.unique(np.round(np.logspace(1, 3, 5 if quick else 9)).astype(int))
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10.5, 4.3))
+    fig = Figure(figsize=(10.5, 4.3))
+    left, right = fig.subplots(1, 2)
     full = study(((10, math.inf, True), (4, math.inf, True)), levels, B, quick)
     for (M, color), t in zip(((10, "tab:blue"), (4, "tab:red")), full):
         law, cor = t.summary(1.0, kind="law"), t.summary(1.0, kind="corollary")

@@ -15,12 +15,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.figure import Figure
 
 from crlb.paper.checks.check_anchor_law import N_AGENTS, N_ANCHORS, RADIUS, SIZE, allowance, study
 from crlb.scaling import rho_disk, rho_square, rho_torus
@@ -49,7 +45,8 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     levels = np.unique(
         np.round(np.logspace(1, 3.5 if quick else 4, 6 if quick else 13)).astype(int)
     )
-    fig, axes = plt.subplots(2, 2, figsize=(10.0, 6.5), sharex=True, height_ratios=(3, 2))
+    fig = Figure(figsize=(10.0, 6.5))
+    axes = fig.subplots(2, 2, sharex=True, height_ratios=(3, 2))
     cases = (
         (True, "torus", ((rho_torus(RADIUS, SIZE), r"law, $\rho = \pi R^2/A$", "-"),)),
         (

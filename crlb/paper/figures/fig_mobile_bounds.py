@@ -27,13 +27,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import networkx as nx
 import numpy as np
+from matplotlib.figure import Figure
 
 from crlb.mobile import mobile_bounds
 from crlb.noise import ExGaussian, Gaussian, los_nlos
@@ -147,9 +143,8 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     b = mobile_bounds(graphs, NOISE, sigma_ins=SIGMA_INS, dt=DT)
     time = DT * np.arange(len(graphs))
     seeing = np.array([_seeing_anchor(G) for G in graphs])
-    fig, (ax, ax2) = plt.subplots(
-        2, 1, sharex=True, figsize=(5.5, 4.5) if quick else (7.0, 6.0), height_ratios=(3, 1)
-    )
+    fig = Figure(figsize=(5.5, 4.5) if quick else (7.0, 6.0))
+    ax, ax2 = fig.subplots(2, 1, sharex=True, height_ratios=(3, 1))
     _band(ax, time, b.causal_rmse, "tab:red", "causal (filtering) CRLB")
     _band(ax, time, b.full_rmse, "tab:blue", "full (smoothing) CRLB")
     ax.set_yscale("log")

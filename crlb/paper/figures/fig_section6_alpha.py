@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from crlb.vehicular import plot_sweep, reduce_sweep, run_section6_sweep
+from crlb.plotting import plot_sweep, save_figure
+from crlb.vehicular import reduce_sweep, run_section6_sweep
 
 from ._common import figure_main
 
@@ -27,11 +28,11 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     store = None if quick else out / "sweeps" / "alpha"
     grid = {**FIXED, "alpha": QUICK_ALPHA if quick else ALPHA}
     r = reduce_sweep(run_section6_sweep(grid, quick=quick, store=store), "alpha")
-    return plot_sweep(
+    fig = plot_sweep(
         r["x"], r, xlabel="$\\alpha$, fraction of LOS readings",
         title="$\\sigma_{sat}$ = 10 m, $\\sigma_R$ = 1 m, $\\sigma_{INS}$ = 1 m/s, radius 50 m",
-        stem=out / "fig_section6_alpha",
     )  # fmt: skip
+    return save_figure(fig, out, "fig_section6_alpha")
 
 
 if __name__ == "__main__":

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from crlb.vehicular import plot_steps, reduce_steps, run_section6_sweep
+from crlb.plotting import plot_steps, save_figure
+from crlb.vehicular import reduce_steps, run_section6_sweep
 
 from ._common import figure_main
 
@@ -25,11 +26,11 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     out = Path(out_dir)
     store = None if quick else out / "sweeps" / "convergence"
     s = reduce_steps(run_section6_sweep(GRID, quick=quick, store=store))
-    return plot_steps(
-        s, stem=out / "fig_section6_convergence",
-        title="$\\sigma_R$ = 1 m, $\\sigma_{sat}$ = 10 m, $\\sigma_{INS}$ = 1 m/s, "
+    fig = plot_steps(
+        s, title="$\\sigma_R$ = 1 m, $\\sigma_{sat}$ = 10 m, $\\sigma_{INS}$ = 1 m/s, "
         "$\\alpha$ = 0.5, radius 50 m",
     )  # fmt: skip
+    return save_figure(fig, out, "fig_section6_convergence")
 
 
 if __name__ == "__main__":

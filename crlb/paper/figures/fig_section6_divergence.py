@@ -14,7 +14,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from crlb.vehicular import plot_steps, reduce_steps, run_section6_sweep
+from crlb.plotting import plot_steps, save_figure
+from crlb.vehicular import reduce_steps, run_section6_sweep
 
 from ._common import figure_main
 
@@ -30,11 +31,12 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     store = None if quick else out / "sweeps" / "divergence"
     grid = GRID if quick else {**GRID, "n_steps": [FULL_STEPS]}
     s = reduce_steps(run_section6_sweep(grid, quick=quick, store=store))
-    return plot_steps(
-        s, stem=out / "fig_section6_divergence", divergence=True,
+    fig = plot_steps(
+        s, divergence=True,
         title="$\\sigma_R$ = 3 m, $\\sigma_{INS}$ = 10 m/s, $\\sigma_{sat}$ = 10 m, "
         "$\\alpha$ = 0.5, radius 50 m",
     )  # fmt: skip
+    return save_figure(fig, out, "fig_section6_divergence")
 
 
 if __name__ == "__main__":

@@ -14,7 +14,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from crlb.vehicular import plot_sweep, reduce_sweep, run_section6_sweep
+from crlb.plotting import plot_sweep, save_figure
+from crlb.vehicular import reduce_sweep, run_section6_sweep
 
 from ._common import figure_main
 
@@ -29,11 +30,11 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     store = None if quick else out / "sweeps" / "ins"
     grid = {**FIXED, "sigma_ins": QUICK_SIGMA_INS if quick else SIGMA_INS}
     r = reduce_sweep(run_section6_sweep(grid, quick=quick, store=store), "sigma_ins")
-    return plot_sweep(
+    fig = plot_sweep(
         r["x"], r, xlabel="$\\sigma_{INS}$, INS velocity noise [m/s]", logy=True,
         title="$\\sigma_{sat}$ = 10 m, $\\sigma_R$ = 3 m, $\\alpha$ = 0.5, radius 50 m",
-        stem=out / "fig_section6_ins",
     )  # fmt: skip
+    return save_figure(fig, out, "fig_section6_ins")
 
 
 if __name__ == "__main__":

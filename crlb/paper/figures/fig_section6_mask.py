@@ -20,7 +20,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from crlb.vehicular import plot_sweep, reduce_sweep, run_section6_sweep
+from crlb.plotting import plot_sweep, save_figure
+from crlb.vehicular import reduce_sweep, run_section6_sweep
 
 from ._common import figure_main
 
@@ -36,13 +37,13 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     store = None if quick else out / "sweeps" / "mask"
     grid = {**FIXED, "mask": QUICK_MASKS if quick else MASKS}
     r = reduce_sweep(run_section6_sweep(grid, quick=quick, store=store), "mask")
-    return plot_sweep(
+    fig = plot_sweep(
         r["x"], r, xlabel="elevation mask [deg]", baseline=True, logy=True,
         title="GPS + Galileo, $\\sigma_{sat}$ = 10 m, $\\sigma_R$ = 2 m, "
         "$\\sigma_{INS}$ = 5 m/s, $\\alpha$ = 0.5, radius 10 m",
         top_axis=("satellites seen per vehicle", r["mean_satellites_seen"]),
-        stem=out / "fig_section6_mask",
     )  # fmt: skip
+    return save_figure(fig, out, "fig_section6_mask")
 
 
 if __name__ == "__main__":

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from matplotlib.figure import Figure
+
 from crlb.vehicular import reduce_steps, run_section6_sweep
 
 from ._common import figure_main, save_figure
@@ -25,16 +27,12 @@ SIGMA_R = [1.0, 3.0]
 
 def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     """Run the filter and write ``fig_section6_neff.{png,pdf}`` into ``out_dir``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     out = Path(out_dir)
     store = None if quick else out / "sweeps" / "neff"
     s = reduce_steps(run_section6_sweep({**FIXED, "sigma_r": SIGMA_R}, quick=quick,
                                         store=store), "sigma_r")  # fmt: skip
-    fig, ax = plt.subplots(figsize=(5.5, 4.0))
+    fig = Figure(figsize=(5.5, 4.0))
+    ax = fig.subplots()
     for i, sr in enumerate(s["x"]):
         t = range(1, s["neff_mean"].shape[1] + 1)
         ax.plot(t, s["neff_mean"][i], ".-", label=f"$\\sigma_R$ = {sr:g} m")

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from crlb.vehicular import plot_sweep, reduce_sweep, run_section6_sweep
+from crlb.plotting import plot_sweep, save_figure
+from crlb.vehicular import reduce_sweep, run_section6_sweep
 
 from ._common import figure_main
 
@@ -27,12 +28,12 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     store = None if quick else out / "sweeps" / "radius"
     grid = {**FIXED, "radius": QUICK_RADIUS if quick else RADIUS}
     r = reduce_sweep(run_section6_sweep(grid, quick=quick, store=store), "radius")
-    return plot_sweep(
+    fig = plot_sweep(
         r["x"], r, xlabel="communication radius [m]", logy=True,
         title="$\\sigma_{sat}$ = 10 m, $\\sigma_R$ = 1 m, $\\sigma_{INS}$ = 1 m/s, $\\alpha$ = 0.5",
         top_axis=("V2V neighbours per vehicle", r["mean_neighbours"]),
-        stem=out / "fig_section6_radius",
     )  # fmt: skip
+    return save_figure(fig, out, "fig_section6_radius")
 
 
 if __name__ == "__main__":

@@ -19,7 +19,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from crlb.vehicular import plot_sweep, reduce_sweep, run_section6_sweep
+from crlb.plotting import plot_sweep, save_figure
+from crlb.vehicular import reduce_sweep, run_section6_sweep
 
 from ._common import figure_main
 
@@ -36,11 +37,11 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     store = None if quick else out / "sweeps" / "ranging"
     grid = {**FIXED, "sigma_r": QUICK_SIGMA_R if quick else SIGMA_R}
     r = reduce_sweep(run_section6_sweep(grid, quick=quick, store=store), "sigma_r")
-    paths = plot_sweep(
+    fig = plot_sweep(
         r["x"], r, xlabel="$\\sigma_R$, LOS ranging noise [m]",
         title="$\\sigma_{sat}$ = 10 m, $\\sigma_{INS}$ = 1 m/s, $\\alpha$ = 0.5, radius 50 m",
-        stem=out / "fig_section6_ranging",
     )  # fmt: skip
+    paths = save_figure(fig, out, "fig_section6_ranging")
     rows = [(float(x), float(n), PAPER_NEFF.get(float(x))) for x, n in zip(r["x"], r["neff_mean"])]
     md = ["| sigma_R [m] | average N_eff (ours) | paper |", "|---|---|---|"]
     md += [f"| {x:g} | {n:.1f} | {'' if p is None else p} |" for x, n, p in rows]

@@ -22,43 +22,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
-import numpy as np
-
-from crlb.gnss import (
-    PAPER_TOW,
-    PAPER_WEEK,
-    Almanac,
-    azimuth_elevation,
-    galileo_nominal,
-    gps_nominal,
-    read_yuma,
-)
+from crlb.gnss import PAPER_TOW, Almanac, read_yuma
+from crlb.plotting import plot_sky
 
 from ._common import figure_main, save_figure
-
-MASK_RANGE_DEG = (55.0, 85.0)
-
-
-def _plot_constellation(ax, almanac, week, tow, lat, lon, *, color, marker, tracks):
-    az, el = azimuth_elevation(almanac, week, tow, lat, lon)
-    up = (el > 0) & (almanac.health == 0)
-    if tracks:
-        times = tow + np.arange(-120.0, 121.0, 2.0) * 60.0
-        taz, tel = azimuth_elevation(almanac, week, times, lat, lon)
-        for k in np.flatnonzero(up):
-            r = np.where(tel[:, k] > 0, 90.0 - np.degrees(tel[:, k]), np.nan)
-            ax.plot(taz[:, k], r, color=color, lw=0.6, alpha=0.5)
-    ax.scatter(az[up], 90.0 - np.degrees(el[up]), s=40, color=color, marker=marker,
-               label=f"{almanac.name} ({int(up.sum())} above horizon)", zorder=3)  # fmt: skip
-    for k in np.flatnonzero(up):
-        ax.annotate(almanac.labels[k], (az[k], 90.0 - np.degrees(el[k])),
-                    textcoords="offset points", xytext=(5, 4), fontsize=7, color=color)  # fmt: skip
-    return int(up.sum())
 
 
 def main(
@@ -72,7 +39,7 @@ def main(
     lat: float = 0.0,
     lon: float = 0.0,
 ) -> list[Path]:
-    """Draw the sky plot and write it as PNG and PDF.
+    """Draw the sky plot (:func:`crlb.plotting.plot_sky`) and write it as PNG and PDF.
 
     Parameters
     ----------
@@ -83,8 +50,9 @@ def main(
     almanac : Almanac, optional
         Constellation to plot; the nominal GPS constellation by default.
     week : int, optional
-        GPS week (same convention as ``almanac.week``); by default PAPER_WEEK (1654) for
-        the nominal constellation, else the almanac's first week.
+        GPS week (same convention as ``almanac.week``); by default
+        :data:`crlb.gnss.PAPER_WEEK` (1654) for the nominal constellation, else
+        the almanac's first week.
     tow : float
         GPS time of week [s]; the paper's 568800 s by default.
     galileo : bool
@@ -98,38 +66,11 @@ def main(
     list of Path
         The PNG and PDF files written.
     """
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    if almanac is None:
-        week = PAPER_WEEK if week is None else week
-        almanac = gps_nominal(week=week)
-    elif week is None:
-        week = int(almanac.week[0])
-    fig = plt.figure(figsize=(4.5, 4.8) if quick else (6.5, 7.0))
-    ax = fig.add_subplot(projection="polar")
-    ax.set_theta_zero_location("N")
-    ax.set_theta_direction(-1)
-    band = np.linspace(0.0, 2.0 * np.pi, 181)
-    ax.fill_between(band, 90.0 - MASK_RANGE_DEG[1], 90.0 - MASK_RANGE_DEG[0], color="0.9",
-                    zorder=0, label="paper's mask range 55-85 deg")  # fmt: skip
-    tracks = not quick
-    _plot_constellation(ax, almanac, week, tow, lat, lon, color="tab:blue", marker="o",
-                        tracks=tracks)  # fmt: skip
-    if galileo:
-        gal = galileo_nominal(week=week, toa=tow % 604800.0)
-        _plot_constellation(ax, gal, week, tow, lat, lon, color="tab:red", marker="^",
-                            tracks=tracks)  # fmt: skip
-    ax.set_rlim(0.0, 90.0)
-    ax.set_rticks(np.arange(0.0, 91.0, 10.0))
-    ax.set_yticklabels([f"{90 - r:d}°" for r in range(0, 91, 10)], fontsize=7)
-    ax.set_xticks(np.radians(np.arange(0, 360, 45)))
-    ax.set_xticklabels(["N", "NE", "E", "SE", "S", "SW", "W", "NW"])
-    ax.set_title(
-        f"Sky at {lat:g}° N {lon:g}° E, GPS week {week}, TOW {tow:g} s (mask 0°)", fontsize=9
-    )
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), fontsize=7, frameon=False)
-    fig.tight_layout()
-    return save_figure(fig, out, "fig6_skyplot", draft=quick)
+    fig = plot_sky(
+        almanac, week=week, tow=tow, galileo=galileo, lat=lat, lon=lon, tracks=not quick,
+        figsize=(4.5, 4.8) if quick else (6.5, 7.0),
+    )  # fmt: skip
+    return save_figure(fig, out_dir, "fig6_skyplot", draft=quick)
 
 
 def _options(parser):
