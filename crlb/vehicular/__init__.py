@@ -5,30 +5,42 @@ their LOS/NLOS chains, the visible satellites and the INS readings;
 :func:`run_filter` is the paper's cooperative particle filter; :func:`ls_track`
 the least-squares GPS receiver of Fig. 7; :func:`experiment` and :func:`run`
 run them against the full and causal CRLB on the same simulated graphs, and
-:func:`run_section6_sweep` the paper's parameter sweeps.
+:func:`run_section6_sweep` the paper's parameter sweeps. Their figures are in
+:mod:`crlb.plotting` (:func:`crlb.plotting.plot_sweep`,
+:func:`crlb.plotting.plot_steps`, :func:`crlb.plotting.plot_run`).
+
+==================  ============================================================
+module              holds
+==================  ============================================================
+``_scenario``       :class:`Scenario`, :func:`simulate`, :class:`Simulation`
+``_filter``         :func:`run_filter`: predict, weight, resample, move
+``_gps_receiver``   :func:`ls_fixes`, :func:`ls_track` (the LS baseline)
+``_config``         :class:`RunConfig` and its sources (files, overrides, sweeps)
+``_bounds``         :func:`scenario_bounds`, :func:`split_bounds`
+``_experiment``     :func:`experiment`, :func:`run`, :func:`section6_task`
+``_section6``       :func:`run_section6_sweep`, :func:`reduce_sweep`,
+                    :func:`reduce_steps`
+==================  ============================================================
 """
 
-from ._experiment import (
-    Experiment,
+from ._bounds import scenario_bounds, split_bounds
+from ._config import (
     RunConfig,
     as_config,
     config_from_mapping,
     config_from_params,
-    experiment,
     load_config,
     merge_config,
     parse_overrides,
-    plot_steps,
-    plot_sweep,
+)
+from ._experiment import (
+    Experiment,
+    error_vectors,
+    experiment,
     position_errors,
-    reduce_steps,
-    reduce_sweep,
     run,
-    run_section6_sweep,
     save_run,
-    scenario_bounds,
     section6_task,
-    split_bounds,
     split_errors,
 )
 from ._filter import (
@@ -50,15 +62,28 @@ from ._gps_receiver import (
     ls_track,
 )
 from ._scenario import MPH, Scenario, Simulation, scenario_from_mapping, simulate
+from ._section6 import (
+    FULL_REPLICATES,
+    FULL_SIZE,
+    QUICK_REPLICATES,
+    QUICK_SIZE,
+    reduce_steps,
+    reduce_sweep,
+    run_section6_sweep,
+)
 
 __all__ = [
     "DIVERGED_OFF_ROAD",
     "DIVERGED_READINGS",
     "FIX_OK",
+    "FULL_REPLICATES",
+    "FULL_SIZE",
     "MPH",
     "NO_FIX_FEW_SATELLITES",
     "NO_FIX_NOT_CONVERGED",
     "NO_FIX_SINGULAR",
+    "QUICK_REPLICATES",
+    "QUICK_SIZE",
     "Experiment",
     "FilterResult",
     "FilterSettings",
@@ -69,6 +94,7 @@ __all__ = [
     "as_config",
     "config_from_mapping",
     "config_from_params",
+    "error_vectors",
     "experiment",
     "link_update",
     "load_config",
@@ -77,8 +103,6 @@ __all__ = [
     "merge_config",
     "multinomial_resample",
     "parse_overrides",
-    "plot_steps",
-    "plot_sweep",
     "position_errors",
     "reduce_steps",
     "reduce_sweep",

@@ -18,16 +18,13 @@ from crlb.vehicular import (
     FIX_OK,
     NO_FIX_FEW_SATELLITES,
     NO_FIX_SINGULAR,
-    Scenario,
-    ls_fixes,
-    ls_track,
-    simulate,
-)
-from crlb.vehicular._experiment import (
     RunConfig,
+    Scenario,
     config_from_mapping,
     config_from_params,
     load_config,
+    ls_fixes,
+    ls_track,
     merge_config,
     parse_overrides,
     reduce_steps,
@@ -37,6 +34,7 @@ from crlb.vehicular._experiment import (
     save_run,
     scenario_bounds,
     section6_task,
+    simulate,
     split_bounds,
     split_errors,
 )

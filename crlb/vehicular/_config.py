@@ -1,0 +1,315 @@
+"""The configuration of one Section VI experiment: a :class:`RunConfig` and its sources.
+
+A configuration is a :class:`RunConfig` (a :class:`crlb.vehicular.Scenario`,
+:class:`crlb.vehicular.FilterSettings` and the evaluation options), or a
+TOML/YAML/JSON mapping of the same keys (:func:`config_from_mapping`,
+:func:`load_config`), command-line overrides (:func:`parse_overrides`,
+:func:`merge_config`) or the flat parameters of a sweep
+(:func:`config_from_params`).
+
+Configuration file (TOML)::
+
+    seed = 1          # all randomness; replicates use spawned seeds
+    burn_in = 10      # steps left out of the summary statistics
+    [scenario]        # fields of crlb.vehicular.Scenario
+    sigma_r = 2.0
+    mask_deg = [55.0, 85.0]
+    [filter]          # fields of crlb.vehicular.FilterSettings
+    n_particles = 2000
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from crlb._lib.validate import integer, real
+from crlb.errors import InvalidParameterError
+
+from ._filter import FilterSettings
+from ._scenario import Scenario, _dataclass_from_mapping
+
+__all__ = [
+    "RunConfig",
+    "as_config",
+    "config_from_mapping",
+    "config_from_params",
+    "load_config",
+    "merge_config",
+    "parse_overrides",
+]
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """One experiment: a scenario, filter settings and the evaluation options.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    filter : FilterSettings
+    seed : int or None
+        Seed of all randomness (scenario and filter streams are spawned from it).
+    burn_in : int
+        Leading steps excluded from the summary statistics (10: the paper's
+        "errors converge in around 10 steps").
+    baseline : bool
+        Run the least-squares GPS receiver.
+    bounds : bool
+        Compute the full and causal CRLB.
+    keep_errors : bool
+        Include every error after the burn-in in the result (to pool
+        replicates for percentiles).
+    lost_error : float
+        Errors above this [m] count as lost in ``lost_fraction``.
+    progress : bool or None
+        Progress bar (tqdm) for the filter; ``None`` = only on a terminal.
+    """
+
+    scenario: Scenario = field(default_factory=Scenario)
+    filter: FilterSettings = field(default_factory=FilterSettings)
+    seed: int | None = 0
+    burn_in: int = 10
+    baseline: bool = True
+    bounds: bool = True
+    keep_errors: bool = False
+    lost_error: float = 25.0
+    progress: bool | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.scenario, Scenario):
+            raise InvalidParameterError(f"scenario must be a Scenario, got {self.scenario!r}")
+        if not isinstance(self.filter, FilterSettings):
+            raise InvalidParameterError(f"filter must be FilterSettings, got {self.filter!r}")
+        s = self.seed
+        if s is not None and (isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0):
+            raise InvalidParameterError(f"seed must be a non-negative integer or None, got {s!r}")
+        b = integer("burn_in", self.burn_in, minimum=0)
+        if b >= self.scenario.n_steps:
+            raise InvalidParameterError(
+                f"burn_in={b} leaves no step of scenario.n_steps={self.scenario.n_steps}"
+            )
+        for name in ("baseline", "bounds", "keep_errors"):
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidParameterError(f"{name} must be true or false, got "
+                                            f"{getattr(self, name)!r}")  # fmt: skip
+        if self.progress is not None and not isinstance(self.progress, bool):
+            raise InvalidParameterError(f"progress must be true, false or None, got "
+                                        f"{self.progress!r}")  # fmt: skip
+        real("lost_error", self.lost_error, unit="m", minimum=0.0, allow_inf=True)
+
+    def to_dict(self) -> dict:
+        """The configuration as plain data (the inverse of :func:`config_from_mapping`)."""
+
+        def plain(obj):
+            out = {}
+            for f in dataclasses.fields(obj):
+                if not f.init:
+                    continue
+                v = getattr(obj, f.name)
+                if isinstance(v, tuple):
+                    v = [x if isinstance(x, (int, float, str)) else str(x) for x in v]
+                elif not isinstance(v, (int, float, str, bool, type(None))):
+                    v = str(v)
+                out[f.name] = v
+            return out
+
+        top = {k: v for k, v in plain(self).items() if k not in ("scenario", "filter")}
+        return {**top, "scenario": plain(self.scenario), "filter": plain(self.filter)}
+
+
+_TOP_KEYS = {f.name for f in dataclasses.fields(RunConfig)}
+
+
+def config_from_mapping(spec: Mapping, source: str = "config") -> RunConfig:
+    """Build a :class:`RunConfig` from a mapping with optional ``scenario`` and ``filter`` tables.
+
+    Raises
+    ------
+    InvalidParameterError
+        An unknown key or an invalid value; the message names the key path
+        (``scenario.alpha``) and ``source``.
+
+    Examples
+    --------
+    >>> config_from_mapping({"scenario": {"alpha": 1.5}})
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: config: scenario.alpha must be in [0, 1], got 1.5
+    """
+    if not isinstance(spec, Mapping):
+        raise InvalidParameterError(f"{source}: expected a table of settings, got {spec!r}")
+    for key in spec:
+        if key not in _TOP_KEYS:
+            raise InvalidParameterError(
+                f"{source}: unknown key {key!r} (known: {', '.join(sorted(_TOP_KEYS))})"
+            )
+    try:
+        kw: dict[str, Any] = {k: v for k, v in spec.items() if k not in ("scenario", "filter")}
+        kw["scenario"] = _dataclass_from_mapping(Scenario, spec.get("scenario", {}), "scenario")
+        kw["filter"] = _dataclass_from_mapping(FilterSettings, spec.get("filter", {}), "filter")
+        return RunConfig(**kw)
+    except InvalidParameterError as exc:
+        raise InvalidParameterError(f"{source}: {exc}") from None
+
+
+def load_config(path: str | Path) -> RunConfig:
+    """Read a configuration file: TOML (``.toml``), YAML (``.yaml``/``.yml``, PyYAML) or JSON.
+
+    Raises
+    ------
+    InvalidParameterError
+        Unreadable or malformed file (with the parser's line and column), or
+        an invalid setting (with the key path and the file name).
+    """
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise InvalidParameterError(f"{p}: cannot read the configuration ({exc})") from None
+    suffix = p.suffix.lower()
+    try:
+        if suffix == ".toml":
+            spec = tomllib.loads(text)
+        elif suffix in (".yaml", ".yml"):
+            try:
+                import yaml
+            except ImportError:
+                raise InvalidParameterError(
+                    f"{p}: reading YAML needs PyYAML (pip install pyyaml); use TOML instead"
+                ) from None
+            spec = yaml.safe_load(text)
+        elif suffix == ".json":
+            spec = json.loads(text)
+        else:
+            raise InvalidParameterError(
+                f"{p}: unknown configuration format {suffix!r} (use .toml, .yaml or .json)"
+            )
+    except InvalidParameterError:
+        raise
+    except Exception as exc:  # the parsers' own errors carry line and column
+        raise InvalidParameterError(f"{p}: {type(exc).__name__}: {exc}") from None
+    return config_from_mapping({} if spec is None else spec, source=str(p))
+
+
+def as_config(config: RunConfig | Mapping | str | Path | None) -> RunConfig:
+    """A :class:`RunConfig` from itself, a mapping, or a file path."""
+    if config is None:
+        return RunConfig()
+    if isinstance(config, RunConfig):
+        return config
+    if isinstance(config, Mapping):
+        return config_from_mapping(config)
+    if isinstance(config, (str, Path)):
+        return load_config(config)
+    raise InvalidParameterError(f"config must be a RunConfig, a mapping or a path, got {config!r}")
+
+
+def parse_overrides(items: Sequence[str]) -> dict:
+    """``["scenario.sigma_r=2", "seed=3", "scenario.mask_deg=[50, 60]"]`` -> a nested mapping.
+
+    Values are parsed as TOML values (numbers, booleans, strings in quotes,
+    arrays); anything that does not parse is taken as a bare string. For a
+    command line: ``crlb simulate --set scenario.sigma_r=2``.
+
+    Raises
+    ------
+    InvalidParameterError
+        An item without ``=`` or with an empty key.
+
+    Examples
+    --------
+    >>> parse_overrides(["scenario.sigma_r=2", "scenario.constellation=gps+galileo", "seed=3"])
+    {'scenario': {'sigma_r': 2, 'constellation': 'gps+galileo'}, 'seed': 3}
+    """
+    out: dict = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise InvalidParameterError(f"override {item!r}: expected KEY=VALUE (e.g. seed=3)")
+        try:
+            value = tomllib.loads(f"v = {text.strip()}")["v"]
+        except tomllib.TOMLDecodeError:
+            value = text.strip()
+        node = out
+        *heads, last = key.split(".")
+        for h in heads:
+            node = node.setdefault(h, {})
+            if not isinstance(node, dict):
+                raise InvalidParameterError(f"override {item!r}: {h!r} is not a table")
+        node[last] = value
+    return out
+
+
+def merge_config(base: Mapping, overrides: Mapping) -> dict:
+    """Nested merge of two configuration mappings (``overrides`` wins)."""
+    out = {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in base.items()}
+    for k, v in overrides.items():
+        if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
+            out[k] = merge_config(out[k], v)
+        else:
+            out[k] = v
+    return out
+
+
+_SCENARIO_FIELDS = tuple(f.name for f in dataclasses.fields(Scenario) if f.init)
+_FILTER_FIELDS = tuple(f.name for f in dataclasses.fields(FilterSettings))
+_RUN_FIELDS = ("burn_in", "baseline", "bounds", "lost_error")
+_SHORTCUTS = ("mask", "mask_low", "mask_high")
+#: Every name :func:`config_from_params` takes (a sweep task's parameters).
+_SWEEP_PARAMETERS = _SCENARIO_FIELDS + _FILTER_FIELDS + _RUN_FIELDS + _SHORTCUTS
+
+
+def config_from_params(params: Mapping[str, Any], seed: int | None = 0) -> RunConfig:
+    """A :class:`RunConfig` from flat sweep parameters.
+
+    Parameters
+    ----------
+    params : mapping
+        Names of :class:`Scenario` fields (``sigma_r``, ``alpha``, ``radius``,
+        ``n_steps``, ``constellation``, ...), of :class:`FilterSettings`
+        fields (``n_particles``, ...), ``burn_in``, ``baseline``, ``bounds``,
+        ``lost_error``, and the shortcuts ``mask`` (a fixed elevation mask
+        [deg]) or ``mask_low`` / ``mask_high`` (the range of the random mask).
+    seed : int or None
+
+    Raises
+    ------
+    InvalidParameterError
+        An unknown name, or an invalid value (named).
+
+    Examples
+    --------
+    >>> config_from_params({"sigma_r": 2.0, "mask": 30.0, "n_particles": 100}).scenario.mask_deg
+    (30.0, 30.0)
+    """
+    scn: dict[str, Any] = {}
+    flt: dict[str, Any] = {}
+    top: dict[str, Any] = {"seed": seed}
+    lo_hi = list(Scenario().mask_deg)
+    for key, value in params.items():
+        if key in _SCENARIO_FIELDS:
+            scn[key] = value
+        elif key in _FILTER_FIELDS:
+            flt[key] = value
+        elif key in _RUN_FIELDS:
+            top[key] = value
+        elif key == "mask":
+            scn["mask_deg"] = (value, value)
+        elif key in ("mask_low", "mask_high"):
+            lo_hi[key == "mask_high"] = value
+            scn["mask_deg"] = tuple(lo_hi)
+        else:
+            known = sorted(_SWEEP_PARAMETERS)
+            raise InvalidParameterError(
+                f"unknown sweep parameter {key!r} (known: {', '.join(known)})"
+            )
+    return config_from_mapping({**top, "scenario": scn, "filter": flt}, source="params")
