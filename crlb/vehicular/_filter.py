@@ -93,6 +93,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from crlb._lib.frozen import freeze_arrays
 from crlb._lib.validate import integer, real
 from crlb.errors import InvalidParameterError
 
@@ -194,6 +195,9 @@ class FilterResult:
     divergence: NDArray[np.int8]
     log_predictive: NDArray[np.float64]
     runtime: float
+
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
 
     @property
     def diverged(self) -> NDArray[np.bool_]:
@@ -609,6 +613,11 @@ def run_filter(
     -------
     FilterResult
 
+    Raises
+    ------
+    InvalidParameterError
+        A link refers to a vehicle outside the simulation (a corrupt ``sim``).
+
     Notes
     -----
     Initialization: with a finite ``prior_sigma`` the particles of vehicle
@@ -618,16 +627,148 @@ def run_filter(
     inf`` they are uniform over the road section, broadcast as its centre
     and the uniform covariance. Step 0 then weights them by the first
     readings; every later step first moves them with the INS proposal.
+    Each step is predict (the INS proposal), weight (the readings' messages
+    and log-weights; the estimate is recorded and broadcast), resample (where
+    ``N_eff`` is below ``resample_threshold``) and move (the redraw when too
+    few distinct particles survive), drawing from ``rng`` in that order.
+
+    Examples
+    --------
+    >>> from crlb.vehicular import Scenario, simulate
+    >>> sim = simulate(Scenario(n_steps=3, vehicles_per_lane=1, radius=20.0), rng=0)
+    >>> res = run_filter(sim, FilterSettings(n_particles=100), rng=1)
+    >>> res.mean.shape, round(float(res.neff.max()))  # N_eff: at most the 100 particles
+    ((3, 4, 2), 100)
     """
     st = FilterSettings() if settings is None else settings
     gen = np.random.default_rng(rng)
     start = time.perf_counter()
-    sc = sim.scenario
-    T, N, S, K = sim.n_steps, sim.n_vehicles, sim.n_satellites, st.n_particles
-    width = sc.n_lanes * sc.lane_width
-    sd = sc.sigma_displacement
-    L = sc.road_length
+    T, N = sim.n_steps, sim.n_vehicles
+    cloud = _Cloud(sim, st, gen)
+    out = {
+        "mean": np.empty((T, N, 2)),
+        "cov": np.empty((T, N, 2, 2)),
+        "neff": np.empty((T, N)),
+        "resampled": np.zeros((T, N), dtype=bool),
+        "redrawn": np.zeros((T, N), dtype=bool),
+        "divergence": np.zeros((T, N), dtype=np.int8),
+        "log_predictive": np.empty((T, N)),
+    }
+    for t in _progress(range(T), T, progress):
+        if t > 0:
+            cloud.predict(t)
+        links, w, neff, lse = cloud.weight(t)
+        out["mean"][t], out["cov"][t] = cloud.bmean, cloud.bcov
+        out["neff"][t], out["log_predictive"][t] = neff, lse
+        out["divergence"][t] = cloud.divergence(links, lse)
+        res, idx = cloud.resample(links, w, neff)
+        out["resampled"][t, res] = True
+        out["redrawn"][t, cloud.move(links, res, idx)] = True
+    return FilterResult(**out, runtime=time.perf_counter() - start)
 
+
+class _Cloud:
+    """The particle clouds of all vehicles, their link messages and broadcasts.
+
+    One step is :meth:`predict` (the INS proposal), :meth:`weight` (the step's
+    readings), :meth:`resample` and :meth:`move` (a redraw around the estimate
+    when too few distinct particles survive), the steps of particles' ``SMC``.
+    Every random draw comes from ``gen``, in this order.
+    """
+
+    def __init__(self, sim: Simulation, st: FilterSettings, gen: np.random.Generator) -> None:
+        sc = sim.scenario
+        N, S, K = sim.n_vehicles, sim.n_satellites, st.n_particles
+        self.sim, self.st, self.gen, self.K = sim, st, gen, K
+        self.width = sc.n_lanes * sc.lane_width
+        self.sd = sc.sigma_displacement
+        self.px, self.py, self.bmean, self.bcov = _initial_cloud(sim, K, gen)
+        self.logw = np.full((N, K), -math.log(K))
+        self.phi = np.zeros((N, N + S, K))
+        self.active = np.zeros((N, N + S), dtype=bool)  # the links of the previous step
+
+    def predict(self, t: int) -> None:
+        """INS proposal: the particles, and the neighbours' broadcasts, move by the INS."""
+        N, K, sd, ins = self.sim.n_vehicles, self.K, self.sd, self.sim.ins[t]
+        self.px += ins[:, 0:1] + sd * self.gen.standard_normal((N, K))
+        self.py += ins[:, 1:2] + sd * self.gen.standard_normal((N, K))
+        self.bmean = self.bmean + ins
+        self.bcov = self.bcov + sd**2 * np.eye(2)
+
+    def weight(self, t: int) -> tuple[dict, NDArray, NDArray, NDArray]:
+        """The step's readings: link messages and log-weights; the estimate becomes the
+        broadcast. Returns the links, the weights, N_eff and the log predictive likelihood."""
+        cov = self.bcov if self.st.use_neighbour_covariance else None
+        links = _directed_links(self.sim, t, self.bmean, cov)
+        links["new"] = ~self.active[links["k"], links["j"]]
+        inc = link_update(self.px, self.py, links, self.phi, period=self.sim.scenario.road_length)
+        self.active[:] = False
+        self.active[links["k"], links["j"]] = True
+        lw = self.logw + inc
+        top = lw.max(axis=1, keepdims=True)
+        lse = top[:, 0] + np.log(np.exp(lw - top).sum(axis=1))
+        self.logw = lw - lse[:, None]
+        w = np.exp(self.logw)
+        neff = 1.0 / np.einsum("nk,nk->n", w, w)
+        self.bmean, self.bcov = _weighted_moments(self.px, self.py, w)
+        return links, w, neff, lse
+
+    def divergence(self, links: dict, lse: NDArray[np.float64]) -> NDArray[np.int64]:
+        """Divergence bit flags of the step (module notes): off the road, implausible readings."""
+        st, N = self.st, self.sim.n_vehicles
+        thresh_c = -0.5 * st.divergence_sigmas**2 - 0.5 * _LOG_2PI
+        thresh = np.bincount(links["k"], thresh_c - 0.5 * np.log(links["sig2"]), minlength=N)
+        n_links = np.bincount(links["k"], minlength=N)
+        flag = np.where((n_links > 0) & (lse < thresh), DIVERGED_READINGS, 0)
+        y = self.bmean[:, 1]
+        off = (y < -st.divergence_margin) | (y > self.width + st.divergence_margin)
+        return flag | np.where(off, DIVERGED_OFF_ROAD, 0)
+
+    def resample(
+        self, links: dict, w: NDArray[np.float64], neff: NDArray[np.float64]
+    ) -> tuple[NDArray[np.intp], NDArray[np.intp] | None]:
+        """Multinomial resampling of the vehicles whose N_eff fell below the threshold; the
+        resampled vehicles and their ancestor indices."""
+        res = np.flatnonzero(neff < self.st.resample_threshold)
+        if not res.size:
+            return res, None
+        idx = multinomial_resample(w[res], self.gen)
+        self.px[res] = np.take_along_axis(self.px[res], idx, axis=1)
+        self.py[res] = np.take_along_axis(self.py[res], idx, axis=1)
+        # only the messages of this step's links are ever read again (a link that
+        # vanishes restarts from pi when it reappears)
+        row_of = np.full(self.sim.n_vehicles, -1)
+        row_of[res] = np.arange(res.size)
+        sel = np.flatnonzero(row_of[links["k"]] >= 0)
+        lk, lj = links["k"][sel], links["j"][sel]
+        self.phi[lk, lj] = np.take_along_axis(self.phi[lk, lj], idx[row_of[lk]], axis=1)
+        self.logw[res] = -math.log(self.K)
+        return res, idx
+
+    def move(
+        self, links: dict, res: NDArray[np.intp], idx: NDArray[np.intp] | None
+    ) -> NDArray[np.intp]:
+        """Redraw the vehicles left with fewer than ``min_distinct`` distinct particles from
+        ``N(mu, c^2 C + (sigma_ins dt)^2 I)`` (the moments before resampling); those vehicles."""
+        if idx is None:
+            return res
+        few = res[_distinct_count(idx) < self.st.min_distinct]
+        if few.size:
+            spread = self.st.redraw_inflation**2 * self.bcov[few] + self.sd**2 * np.eye(2)
+            self.px[few], self.py[few] = _gaussian_draw(self.bmean[few], spread, self.K, self.gen)
+            is_few = np.zeros(self.sim.n_vehicles, dtype=bool)
+            is_few[few] = True
+            sel = np.flatnonzero(is_few[links["k"]])
+            lk, lj = links["k"][sel], links["j"][sel]
+            self.phi[lk, lj] = self.phi[lk, lj].mean(axis=1, keepdims=True)
+        return few
+
+
+def _initial_cloud(sim: Simulation, K: int, gen: np.random.Generator):
+    """Particles ``(px, py)`` and first broadcasts ``(mean, cov)`` (run_filter's Notes)."""
+    sc = sim.scenario
+    N = sim.n_vehicles
+    L, width = sc.road_length, sc.n_lanes * sc.lane_width
     if math.isfinite(sc.prior_sigma):
         bmean = sim.prior_mean.copy()
         bcov = np.broadcast_to(sc.prior_sigma**2 * np.eye(2), (N, 2, 2)).copy()
@@ -638,85 +779,4 @@ def run_filter(
         bcov = np.broadcast_to(np.diag([L**2 / 12.0, width**2 / 12.0]), (N, 2, 2)).copy()
         px = gen.uniform(0.0, L, (N, K))
         py = gen.uniform(0.0, width, (N, K))
-    logw = np.full((N, K), -math.log(K))
-    phi = np.zeros((N, N + S, K))
-    active_prev = np.zeros((N, N + S), dtype=bool)
-    thresh_c = -0.5 * st.divergence_sigmas**2 - 0.5 * _LOG_2PI
-
-    out_mean = np.empty((T, N, 2))
-    out_cov = np.empty((T, N, 2, 2))
-    out_neff = np.empty((T, N))
-    out_res = np.zeros((T, N), dtype=bool)
-    out_redraw = np.zeros((T, N), dtype=bool)
-    out_div = np.zeros((T, N), dtype=np.int8)
-    out_lp = np.empty((T, N))
-
-    for t in _progress(range(T), T, progress):
-        if t > 0:  # INS proposal, and the neighbours' broadcasts moved with their INS
-            px += sim.ins[t, :, 0:1] + sd * gen.standard_normal((N, K))
-            py += sim.ins[t, :, 1:2] + sd * gen.standard_normal((N, K))
-            bmean = bmean + sim.ins[t]
-            bcov = bcov + sd**2 * np.eye(2)
-        links = _directed_links(sim, t, bmean, bcov if st.use_neighbour_covariance else None)
-        links["new"] = ~active_prev[links["k"], links["j"]]
-        inc = link_update(px, py, links, phi, period=L)
-        active_prev[:] = False
-        active_prev[links["k"], links["j"]] = True
-
-        # weights, predictive likelihood, estimate
-        lw = logw + inc
-        top = lw.max(axis=1, keepdims=True)
-        lse = top[:, 0] + np.log(np.exp(lw - top).sum(axis=1))
-        logw = lw - lse[:, None]
-        w = np.exp(logw)
-        neff = 1.0 / np.einsum("nk,nk->n", w, w)
-        mean, cov = _weighted_moments(px, py, w)
-        bmean, bcov = mean, cov
-
-        # divergence flags
-        thresh = np.bincount(links["k"], thresh_c - 0.5 * np.log(links["sig2"]), minlength=N)
-        n_links = np.bincount(links["k"], minlength=N)
-        flag = np.where((n_links > 0) & (lse < thresh), DIVERGED_READINGS, 0)
-        off = (mean[:, 1] < -st.divergence_margin) | (mean[:, 1] > width + st.divergence_margin)
-        flag = flag | np.where(off, DIVERGED_OFF_ROAD, 0)
-
-        out_mean[t], out_cov[t], out_neff[t], out_lp[t] = mean, cov, neff, lse
-        out_div[t] = flag
-
-        # resampling, and redraw when too few distinct particles survive
-        res = np.flatnonzero(neff < st.resample_threshold)
-        if res.size:
-            idx = multinomial_resample(w[res], gen)
-            px[res] = np.take_along_axis(px[res], idx, axis=1)
-            py[res] = np.take_along_axis(py[res], idx, axis=1)
-            # only the messages of this step's links are ever read again (a link that
-            # vanishes restarts from pi when it reappears)
-            row_of = np.full(N, -1)
-            row_of[res] = np.arange(res.size)
-            sel = np.flatnonzero(row_of[links["k"]] >= 0)
-            lk, lj = links["k"][sel], links["j"][sel]
-            phi[lk, lj] = np.take_along_axis(phi[lk, lj], idx[row_of[lk]], axis=1)
-            logw[res] = -math.log(K)
-            out_res[t, res] = True
-            few = res[_distinct_count(idx) < st.min_distinct]
-            if few.size:
-                c2 = st.redraw_inflation**2
-                spread = c2 * cov[few] + sd**2 * np.eye(2)
-                px[few], py[few] = _gaussian_draw(mean[few], spread, K, gen)
-                is_few = np.zeros(N, dtype=bool)
-                is_few[few] = True
-                sel = np.flatnonzero(is_few[links["k"]])
-                lk, lj = links["k"][sel], links["j"][sel]
-                phi[lk, lj] = phi[lk, lj].mean(axis=1, keepdims=True)
-                out_redraw[t, few] = True
-
-    return FilterResult(
-        mean=out_mean,
-        cov=out_cov,
-        neff=out_neff,
-        resampled=out_res,
-        redrawn=out_redraw,
-        divergence=out_div,
-        log_predictive=out_lp,
-        runtime=time.perf_counter() - start,
-    )
+    return px, py, bmean, bcov

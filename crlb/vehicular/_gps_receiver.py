@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.frozen import freeze_arrays
 from crlb.errors import InvalidParameterError
 
 from ._scenario import Simulation
@@ -79,6 +80,9 @@ class LsFixes:
     position: NDArray[np.float64]
     n_satellites: NDArray[np.int64]
     status: NDArray[np.int8]
+
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
 
     @property
     def has_fix(self) -> NDArray[np.bool_]:

@@ -115,6 +115,7 @@ import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
+from crlb._lib.frozen import freeze_arrays
 from crlb._lib.validate import fraction, integer, real
 from crlb.errors import InvalidParameterError
 from crlb.gnss import (
@@ -484,6 +485,9 @@ class Simulation:
     link_true: NDArray[np.float64]
     link_los: NDArray[np.bool_]
 
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
+
     @property
     def n_steps(self) -> int:
         return int(self.truth.shape[0])
@@ -677,28 +681,23 @@ def simulate(scenario: Scenario | None = None, rng=None) -> Simulation:
         offsets.append(offsets[-1] + idx.size)
         active_prev = active
 
-    def frozen(x):
-        x = np.ascontiguousarray(x)
-        x.setflags(write=False)
-        return x
-
     return Simulation(
         scenario=sc,
-        truth=frozen(truth),
-        lane=frozen(lane),
-        velocity=frozen(velocity),
-        ins=frozen(ins),
-        prior_mean=frozen(prior_mean),
-        sat_enu=frozen(sat_enu),
+        truth=truth,
+        lane=lane,
+        velocity=velocity,
+        ins=ins,
+        prior_mean=prior_mean,
+        sat_enu=sat_enu,
         sat_names=sat_names,
-        sat_healthy=frozen(healthy),
-        mask=frozen(mask),
-        offsets=frozen(np.asarray(offsets, dtype=np.int64)),
-        link_a=frozen(np.concatenate(out_a).astype(np.int64)),
-        link_b=frozen(np.concatenate(out_b).astype(np.int64)),
-        link_range=frozen(np.concatenate(out_r)),
-        link_true=frozen(np.concatenate(out_true)),
-        link_los=frozen(np.concatenate(out_los)),
+        sat_healthy=healthy,
+        mask=mask,
+        offsets=np.asarray(offsets, dtype=np.int64),
+        link_a=np.concatenate(out_a).astype(np.int64),
+        link_b=np.concatenate(out_b).astype(np.int64),
+        link_range=np.concatenate(out_r),
+        link_true=np.concatenate(out_true),
+        link_los=np.concatenate(out_los),
     )
 
 
