@@ -1,7 +1,7 @@
 """The design question: law answers against brute force over M and Theorem 2's
 eigenvalue trace, exact answers against direct enumeration of M, reproducibility,
 interval coverage, the separation principle across alpha, infeasible answers,
-bad inputs, JSON/text reports and the figure script."""
+bad inputs and the JSON/text reports (the figures: tests/plotting, tests/paper)."""
 
 import json
 import math
@@ -493,11 +493,20 @@ def test_search_many_equals_separate_searches(thresholds, start, hi):
     assert len(rounds) <= 2 * math.log2(hi + 2) + 3  # lockstep: rounds, not evaluations
 
 
-@pytest.mark.slow
-def test_design_figures_quick(tmp_path):
-    from crlb.paper.figures.fig_design import main
+def test_results_compare_by_identity_hash_and_have_read_only_arrays():
+    from crlb.design import greedy_placement
 
-    paths = main(tmp_path, quick=True)
-    assert {p.suffix for p in paths} == {".png", ".pdf"} and len(paths) == 6
-    assert all(p.stat().st_size > 1000 for p in paths)
-    assert "Answer (alpha = 0.3)" in (tmp_path / "fig_design.txt").read_text()
+    res = design(small(), replicates=35, seed=0, workers=1)
+    agents = [[2.0, 2.0], [8.0, 3.0], [5.0, 8.0]]
+    sites = [[0.0, 0.0], [10.0, 0.0], [0.0, 10.0], [10.0, 10.0]]
+    placement = greedy_placement(agents, sites, 2, radius=9.0)
+    for obj, field in ((res, None), (res.law, "value"), (res.exact, "samples"),
+                       (placement, "objective")):  # fmt: skip
+        assert obj == obj and obj != type(obj).__new__(type(obj))  # identity, never raises
+        assert hash(obj) == hash(obj)
+        if field is not None:
+            with pytest.raises(ValueError, match="read-only"):
+                getattr(obj, field)[0] = 99.0
+    with pytest.raises(ValueError, match="read-only"):
+        placement.sites[0, 0] = 1.0
+    assert design(small(), method="law") != design(small(), method="law")  # no field-wise ==

@@ -118,14 +118,6 @@ def test_agent_law_findings():
     assert not math.isnan(run("check_agent_law").rows[0].exact)
 
 
-@pytest.mark.parametrize("name", ["fig_5a", "fig_5b", "fig_anchor_law", "fig_agent_law"])
-def test_scaling_figures_render(tmp_path, name):
-    paths = importlib.import_module(f"crlb.paper.figures.{name}").main(tmp_path, quick=True)
-    assert [p.suffix for p in paths] == [".png", ".pdf"]
-    assert paths[0].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert paths[1].read_bytes()[:5] == b"%PDF-"
-
-
 def test_check_result_write_and_check_main(tmp_path, capsys):
     from crlb.paper import Row, check_main
 

@@ -1,9 +1,8 @@
-"""Tests of crlb.vehicular (one experiment, configuration, bounds, sweeps), the LS GPS
-baseline (crlb.vehicular) and the Section VI figure scripts at their quick size."""
+"""Tests of crlb.vehicular (one experiment, configuration, bounds, sweeps) and the LS GPS
+baseline (the Section VI figure scripts: tests/paper/test_figures.py)."""
 
 from __future__ import annotations
 
-import importlib
 import json
 import math
 
@@ -273,21 +272,6 @@ def test_run_config_rejects_wrong_types():
         RunConfig(scenario={"sigma_r": 1.0})
     with pytest.raises(InvalidParameterError, match="lost_error"):
         RunConfig(lost_error=0.0)
-
-
-# ------------------------------------------------------------------------------ figures
-
-FIGURES = ["mask", "ranging", "alpha", "ins", "radius", "neff", "convergence", "divergence"]
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name", FIGURES)
-def test_figure_scripts_run_quick(name, tmp_path):
-    module = importlib.import_module(f"crlb.paper.figures.fig_section6_{name}")
-    paths = module.main(tmp_path, quick=True)
-    assert {p.suffix for p in paths} >= {".png", ".pdf"}
-    assert all(p.exists() and p.stat().st_size > 0 for p in paths)
-    assert all(p.stat().st_size > 1000 for p in paths if p.suffix in (".png", ".pdf"))
 
 
 def test_package_exports_are_importable():
