@@ -55,6 +55,14 @@ class DesignCurve:
     samples : ndarray, shape (K, D)
         The statistic of every deployment.
     reliability, confidence : float
+
+    Examples
+    --------
+    >>> from crlb.design import DesignProblem, law_curve
+    >>> c = law_curve(DesignProblem(n_agents=6, size=100.0, radius=60.0, target=0.8), [5, 50],
+    ...               n_base=4)
+    >>> sorted(c.at(50)) == sorted(_COLUMNS), c.samples.shape, c.value.flags.writeable
+    (True, (2, 4), False)
     """
 
     method: str
@@ -80,6 +88,7 @@ class DesignCurve:
         return int(self.samples.shape[1])
 
     def index(self, m: int) -> int:
+        """Position of M = ``m`` in :attr:`m` (KeyError if it was not evaluated)."""
         idx = np.flatnonzero(self.m == m)
         if idx.size == 0:
             raise KeyError(f"M = {m} was not evaluated by the {self.method} curve")

@@ -115,6 +115,19 @@ def design_task(params: dict, rng: np.random.Generator) -> dict[str, NDArray[np.
     dict
         ``mse``: ``tr [F_G^{-1}]_kk`` for each agent (``inf`` where not
         localizable); divide by ``g`` for the bound in m^2.
+
+    Raises
+    ------
+    KeyError
+        A parameter is missing (the sweep passes every one of
+        ``design_task.sweep_parameters``).
+
+    Examples
+    --------
+    >>> params = {"n_agents": 3, "n_anchors": 4, "size": 10.0, "radius": 20.0,
+    ...           "torus": False, "anchor_positions": "", "agent_positions": ""}
+    >>> design_task(params, np.random.default_rng(0))["mse"].shape
+    (3,)
     """
     agents = _draw_agents(params, rng)
     new = rng.uniform(0.0, params["size"], size=(int(params["n_anchors"]), 2))
@@ -220,6 +233,33 @@ def law_curve(
     The base agent deployments are those of Monte Carlo replicates
     ``0..n_base-1`` of :func:`exact_curve` with the same seed (one when the
     agent positions are given).
+
+    Parameters
+    ----------
+    problem : DesignProblem
+    m : array_like of int
+        Numbers of new anchors.
+    n_base : int
+        Base agent deployments.
+    seed : int
+        Root seed (the same deployments as :func:`exact_curve`'s).
+
+    Returns
+    -------
+    DesignCurve
+        Divide by ``sqrt(g)`` for metres at the problem's noise.
+
+    Raises
+    ------
+    InvalidParameterError
+        ``n_base`` below 1.
+
+    Examples
+    --------
+    >>> p = DesignProblem(n_agents=6, size=100.0, radius=60.0, target=0.8)
+    >>> c = law_curve(p, [1, 10, 100], n_base=4)
+    >>> c.m.tolist(), bool((c.value[1:] <= c.value[:-1]).all())  # falls with M
+    ([1, 10, 100], True)
     """
     law = _Law(problem, integer("n_base", n_base, minimum=1), seed)
     rows = _Rows(problem, law.mse)
@@ -238,8 +278,36 @@ def exact_curve(
 ) -> DesignCurve:
     """Exact design statistic at g = 1 for each M in ``m``, from random deployments.
 
-    ``sweep_kw`` go to :func:`crlb.sweep.run_sweep` (``workers``, ``store``,
-    ``scheduler``, ``quiet``, ...).
+    Parameters
+    ----------
+    problem : DesignProblem
+    m : array_like of int
+        Numbers of new anchors.
+    replicates : int
+        Random deployments per M (common random numbers: deployment ``r`` at
+        M + 1 is deployment ``r`` at M plus one anchor).
+    seed : int
+        Root seed.
+    **sweep_kw
+        Passed to :func:`crlb.sweep.run_sweep` (``workers``, ``store``,
+        ``scheduler``, ``quiet`` (default True), ...).
+
+    Returns
+    -------
+    DesignCurve
+
+    Raises
+    ------
+    InvalidParameterError
+        Too few replicates to certify the problem's reliability
+        (:func:`min_replicates`).
+
+    Examples
+    --------
+    >>> p = DesignProblem(n_agents=6, size=100.0, radius=60.0, target=0.8)
+    >>> c = exact_curve(p, [4, 8], replicates=35, workers=1)
+    >>> c.n_deployments, bool(c.upper[1] <= c.upper[0])
+    (35, True)
     """
     sweep_kw.setdefault("quiet", True)
     ex = _Exact(problem, _check_replicates(problem, replicates), seed, sweep_kw)
@@ -317,6 +385,17 @@ def design(
     (:func:`search_many`), one sweep per round. Every ``alpha`` reuses the
     same bounds (separation principle: the target at ``alpha`` is
     ``target * sqrt(g(alpha))`` at g = 1).
+
+    Examples
+    --------
+    >>> p = DesignProblem(n_agents=6, size=100.0, radius=60.0, target=0.8, alpha=(0.5, 0.9))
+    >>> res = design(p, replicates=35, seed=0, workers=1)
+    >>> res.feasible, res.exact_anchors[0] >= res.exact_anchors[1]  # more LOS: fewer anchors
+    (True, True)
+    >>> design(p, method="exact")
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: method must be 'both' or 'law', got 'exact'
     """
     run_exact = _run_exact(method)
     seed = integer("seed", seed, minimum=0)

@@ -35,6 +35,16 @@ _Q_RE = re.compile(r"^q(\d+(?:\.\d*)?)$")
 def parse_statistic(statistic: str) -> tuple[str, float | None]:
     """``("mean", None)``, ``("worst", None)`` or ``("quantile", q)`` from ``"q90"`` etc.
 
+    Parameters
+    ----------
+    statistic : str
+        ``"mean"``, ``"worst"`` or ``"q<percent>"``.
+
+    Returns
+    -------
+    (str, float or None)
+        The kind and, for a quantile, its level in (0, 1).
+
     Raises
     ------
     InvalidParameterError
@@ -63,6 +73,15 @@ def parse_statistic(statistic: str) -> tuple[str, float | None]:
 
 def statistic_label(statistic: str) -> str:
     """The statistic named in words, for reports and axis labels.
+
+    Parameters
+    ----------
+    statistic : str
+        ``"mean"``, ``"worst"`` or ``"q<percent>"``.
+
+    Returns
+    -------
+    str
 
     Raises
     ------

@@ -48,6 +48,14 @@ class DesignResult:
         M = ``max_anchors`` was not evaluated (every alpha feasible below it).
     settings : dict
         Method, replicates, base deployments, seed.
+
+    Examples
+    --------
+    >>> from crlb.design import DesignProblem, design
+    >>> res = design(DesignProblem(n_agents=6, size=100.0, radius=60.0, target=0.8),
+    ...              method="law", n_base=4)
+    >>> res.n_anchors == res.law_anchors[0], res.exact is None, res.to_dict()["feasible"]
+    (True, True, True)
     """
 
     problem: DesignProblem

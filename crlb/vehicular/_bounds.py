@@ -114,6 +114,10 @@ def split_bounds(sim: Simulation) -> dict[str, NDArray[np.float64]]:
     what cooperation cannot fix (only the prior and the satellites can); the
     relative part is what the V2V ranging resolves.
 
+    Parameters
+    ----------
+    sim : Simulation
+
     Returns
     -------
     dict of ndarray, shape (T,)

@@ -71,6 +71,22 @@ class RunConfig:
         Errors above this [m] count as lost in ``lost_fraction``.
     progress : bool or None
         Progress bar (tqdm) for the filter; ``None`` = only on a terminal.
+
+    Raises
+    ------
+    InvalidParameterError
+        A field of the wrong type or outside its domain, or a ``burn_in``
+        that leaves no step.
+
+    Examples
+    --------
+    >>> cfg = RunConfig(burn_in=2, scenario=Scenario(n_steps=5))
+    >>> cfg.to_dict()["scenario"]["n_steps"], config_from_mapping(cfg.to_dict()) == cfg
+    (5, True)
+    >>> RunConfig(burn_in=5, scenario=Scenario(n_steps=5))
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: burn_in=5 leaves no step of scenario.n_steps=5
     """
 
     scenario: Scenario = field(default_factory=Scenario)
@@ -131,6 +147,19 @@ _TOP_KEYS = {f.name for f in dataclasses.fields(RunConfig)}
 def config_from_mapping(spec: Mapping, source: str = "config") -> RunConfig:
     """Build a :class:`RunConfig` from a mapping with optional ``scenario`` and ``filter`` tables.
 
+    Parameters
+    ----------
+    spec : mapping
+        Fields of :class:`RunConfig`; ``scenario`` and ``filter`` are tables of
+        :class:`crlb.vehicular.Scenario` and
+        :class:`crlb.vehicular.FilterSettings` fields (lists become tuples).
+    source : str
+        Where the mapping comes from, for the messages (a file name).
+
+    Returns
+    -------
+    RunConfig
+
     Raises
     ------
     InvalidParameterError
@@ -163,11 +192,30 @@ def config_from_mapping(spec: Mapping, source: str = "config") -> RunConfig:
 def load_config(path: str | Path) -> RunConfig:
     """Read a configuration file: TOML (``.toml``), YAML (``.yaml``/``.yml``, PyYAML) or JSON.
 
+    Parameters
+    ----------
+    path : str or Path
+        The file; its suffix gives the format.
+
+    Returns
+    -------
+    RunConfig
+
     Raises
     ------
     InvalidParameterError
         Unreadable or malformed file (with the parser's line and column), or
         an invalid setting (with the key path and the file name).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp) / "run.toml"
+    ...     _ = path.write_text("seed = 3\\n[scenario]\\nsigma_r = 2.0\\n")
+    ...     cfg = load_config(path)
+    >>> cfg.seed, cfg.scenario.sigma_r
+    (3, 2.0)
     """
     p = Path(path)
     try:
@@ -200,7 +248,28 @@ def load_config(path: str | Path) -> RunConfig:
 
 
 def as_config(config: RunConfig | Mapping | str | Path | None) -> RunConfig:
-    """A :class:`RunConfig` from itself, a mapping, or a file path."""
+    """A :class:`RunConfig` from itself, a mapping, or a file path.
+
+    Parameters
+    ----------
+    config : RunConfig, mapping, str, Path or None
+        None gives the defaults (the paper's setting); a mapping goes through
+        :func:`config_from_mapping`, a path through :func:`load_config`.
+
+    Returns
+    -------
+    RunConfig
+
+    Raises
+    ------
+    InvalidParameterError
+        Anything else, or an invalid mapping or file.
+
+    Examples
+    --------
+    >>> as_config({"seed": 4}).seed, as_config(None).burn_in
+    (4, 10)
+    """
     if config is None:
         return RunConfig()
     if isinstance(config, RunConfig):
@@ -218,6 +287,16 @@ def parse_overrides(items: Sequence[str]) -> dict:
     Values are parsed as TOML values (numbers, booleans, strings in quotes,
     arrays); anything that does not parse is taken as a bare string. For a
     command line: ``crlb simulate --set scenario.sigma_r=2``.
+
+    Parameters
+    ----------
+    items : sequence of str
+        ``KEY=VALUE`` items; dots in ``KEY`` name nested tables.
+
+    Returns
+    -------
+    dict
+        A nested mapping for :func:`merge_config`.
 
     Raises
     ------
@@ -250,7 +329,23 @@ def parse_overrides(items: Sequence[str]) -> dict:
 
 
 def merge_config(base: Mapping, overrides: Mapping) -> dict:
-    """Nested merge of two configuration mappings (``overrides`` wins)."""
+    """Nested merge of two configuration mappings (``overrides`` wins).
+
+    Parameters
+    ----------
+    base, overrides : mapping
+        Configuration mappings (:func:`config_from_mapping`); neither is changed.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> merge_config({"seed": 1, "scenario": {"sigma_r": 1.0, "alpha": 0.5}},
+    ...              {"scenario": {"sigma_r": 2.0}})
+    {'seed': 1, 'scenario': {'sigma_r': 2.0, 'alpha': 0.5}}
+    """
     out = {k: (dict(v) if isinstance(v, Mapping) else v) for k, v in base.items()}
     for k, v in overrides.items():
         if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
@@ -280,6 +375,10 @@ def config_from_params(params: Mapping[str, Any], seed: int | None = 0) -> RunCo
         ``lost_error``, and the shortcuts ``mask`` (a fixed elevation mask
         [deg]) or ``mask_low`` / ``mask_high`` (the range of the random mask).
     seed : int or None
+
+    Returns
+    -------
+    RunConfig
 
     Raises
     ------

@@ -73,7 +73,31 @@ __all__ = [
 
 
 def error_vectors(estimate: NDArray[np.float64], sim: Simulation, *, wrap: bool = True):
-    """Position error vectors [m], shape (T, N, 2); minimum image along the ring if ``wrap``."""
+    """Position error vectors [m], shape (T, N, 2); minimum image along the ring if ``wrap``.
+
+    Parameters
+    ----------
+    estimate : ndarray, shape (T, N, 2)
+        Estimated positions [m], x unwrapped like ``sim.truth``.
+    sim : Simulation
+    wrap : bool
+        Take the x error modulo the ring (``road_length``) into
+        ``[-road_length/2, road_length/2]``.
+
+    Returns
+    -------
+    ndarray, shape (T, N, 2)
+
+    Examples
+    --------
+    >>> from crlb.vehicular import Scenario, simulate
+    >>> sim = simulate(Scenario(n_steps=2, vehicles_per_lane=1), rng=0)
+    >>> shifted = sim.truth + [sim.scenario.road_length + 0.5, 0.0]  # one lap ahead
+    >>> bool(np.allclose(position_errors(shifted, sim), 0.5))
+    True
+    >>> bool(np.allclose(position_errors(shifted, sim, wrap=False), 100.5))
+    True
+    """
     d = np.asarray(estimate, dtype=float) - sim.truth
     if wrap:
         L = sim.scenario.road_length
@@ -82,13 +106,34 @@ def error_vectors(estimate: NDArray[np.float64], sim: Simulation, *, wrap: bool 
 
 
 def position_errors(estimate: NDArray[np.float64], sim: Simulation, *, wrap: bool = True):
-    """Euclidean position errors [m], shape (T, N); minimum image along the ring if ``wrap``."""
+    """Euclidean position errors [m], shape (T, N); minimum image along the ring if ``wrap``.
+
+    Parameters as in :func:`error_vectors`.
+    """
     d = error_vectors(estimate, sim, wrap=wrap)
     return np.hypot(d[..., 0], d[..., 1])
 
 
 def split_errors(errors_xy: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
-    """Common translation ``|c_t|`` (T,) and relative errors ``|e_k - c_t|`` (T, N) [m]."""
+    """Common translation ``|c_t|`` (T,) and relative errors ``|e_k - c_t|`` (T, N) [m].
+
+    Parameters
+    ----------
+    errors_xy : ndarray, shape (T, N, 2)
+        Error vectors [m] (:func:`error_vectors`); ``c_t`` is their mean over
+        the vehicles.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Shapes (T,) and (T, N).
+
+    Examples
+    --------
+    >>> cm, rel = split_errors(np.array([[[1.0, 0.0], [3.0, 0.0]]]))
+    >>> cm.tolist(), rel.tolist()
+    ([2.0], [[1.0, 1.0]])
+    """
     c = errors_xy.mean(axis=1)
     return np.hypot(c[:, 0], c[:, 1]), np.linalg.norm(errors_xy - c[:, None, :], axis=2)
 
@@ -133,6 +178,15 @@ class Experiment:
         :func:`split_bounds`.
     runtime : dict
         Seconds per part.
+
+    Examples
+    --------
+    An experiment compares by identity, and its arrays are read-only:
+
+    >>> ex = experiment({"seed": 2, "burn_in": 1, "filter": {"n_particles": 50},
+    ...                  "scenario": {"n_steps": 2, "vehicles_per_lane": 1}})
+    >>> ex == ex, ex.errors.flags.writeable
+    (True, False)
     """
 
     config: RunConfig
@@ -154,7 +208,29 @@ class Experiment:
 
 
 def experiment(config: RunConfig | Mapping | str | Path | None = None) -> Experiment:
-    """Simulate one configuration: scenario, filter, bounds and LS baseline, as arrays."""
+    """Simulate one configuration: scenario, filter, bounds and LS baseline, as arrays.
+
+    Parameters
+    ----------
+    config : RunConfig, mapping, path or None
+        See :func:`crlb.vehicular.as_config`.
+
+    Returns
+    -------
+    Experiment
+
+    Raises
+    ------
+    InvalidParameterError
+        An invalid configuration (named by its key path).
+
+    Examples
+    --------
+    >>> ex = experiment({"seed": 2, "burn_in": 1, "filter": {"n_particles": 100},
+    ...                  "scenario": {"n_steps": 3, "vehicles_per_lane": 1, "radius": 20.0}})
+    >>> ex.errors.shape, ex.bounds.full_rmse.shape, sorted(ex.split)
+    ((3, 4), (3, 4), ['causal_cm', 'causal_rel', 'full_cm', 'full_rel'])
+    """
     cfg = as_config(config)
     t0 = time.perf_counter()
     seq_sim, seq_filter = _seeds(cfg.seed)
@@ -301,6 +377,18 @@ def run(config: RunConfig | Mapping | str | Path | None = None) -> dict:
         ``distance`` = mean distance travelled [m]), ``runtime`` [s] per part,
         and ``errors`` / ``ls_errors`` (flat lists after the burn-in) if
         ``keep_errors``. Non-finite numbers are ``None``.
+
+    Raises
+    ------
+    InvalidParameterError
+        An invalid configuration (named by its key path).
+
+    Examples
+    --------
+    >>> m = run({"seed": 2, "burn_in": 1, "baseline": False, "filter": {"n_particles": 100},
+    ...          "scenario": {"n_steps": 3, "vehicles_per_lane": 1, "radius": 20.0}})
+    >>> m["summary"]["n_steps"], m["summary"]["ls_fix_rate"], len(m["per_step"]["rmse"])
+    (3, None, 3)
     """
     ex = experiment(config)
     summary = {k: (v if isinstance(v, int) else _num(v)) for k, v in _summary(ex).items()}
@@ -344,6 +432,16 @@ def save_run(metrics: Mapping, out_dir: str | Path) -> list[Path]:
     ------
     ValueError
         ``metrics`` holds a non-finite number (:func:`run` gives None instead).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> m = run({"seed": 2, "burn_in": 1, "filter": {"n_particles": 100},
+    ...          "scenario": {"n_steps": 3, "vehicles_per_lane": 1, "radius": 20.0}})
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     names = [p.name for p in save_run(m, tmp)]
+    >>> names
+    ['metrics.json', 'errors.png', 'errors.pdf']
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -389,6 +487,11 @@ def section6_task(params: Mapping[str, Any], rng: np.random.Generator) -> dict[s
         ``step_rmse``, ``step_bound_full``, ``step_bound_causal``,
         ``step_neff``, ``step_distance`` [m], ``step_ls_mean_error``,
         ``step_diverged_fraction``.
+
+    Raises
+    ------
+    InvalidParameterError
+        An unknown or invalid parameter (:func:`crlb.vehicular.config_from_params`).
 
     Examples
     --------

@@ -142,6 +142,20 @@ class FilterSettings:
         Add the neighbour's broadcast variance along the line of sight to the
         ranging variance (the paper's broadcast of "an estimate of the
         variance"); ``False`` treats the broadcast means as exact.
+
+    Raises
+    ------
+    InvalidParameterError
+        A field outside its domain.
+
+    Examples
+    --------
+    >>> FilterSettings(n_particles=500).resample_threshold
+    30.0
+    >>> FilterSettings(n_particles=1)
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: n_particles must be an integer >= 2, got 1
     """
 
     n_particles: int = 2000
@@ -420,6 +434,11 @@ def link_update(
     ndarray, shape (N, K)
         ``sum over k's links of log sum_z phi~_t(z)``: the log-weight increment
         of every particle.
+
+    Raises
+    ------
+    InvalidParameterError
+        A link's vehicle index outside ``[0, N)``.
 
     Notes
     -----

@@ -134,6 +134,21 @@ def ls_fixes(
     Returns
     -------
     LsFixes
+
+    Raises
+    ------
+    InvalidParameterError
+        Inconsistent shapes.
+
+    Examples
+    --------
+    Two satellites far apart, exact ranges: the fix is the receiver.
+
+    >>> sats = np.array([[[2e7, 0.0, 2e7], [0.0, 2e7, 2e7]]])
+    >>> truth = np.array([3.0, 4.0, 0.0])
+    >>> fix = ls_fixes(sats, np.linalg.norm(sats - truth, axis=2), [[True, True]], [[0.0, 0.0]])
+    >>> np.round(fix.position, 6).tolist(), fix.counts()["fix"]
+    ([[3.0, 4.0]], 1)
     """
     S3 = np.asarray(sat_pos, dtype=float)
     rho = np.asarray(ranges, dtype=float)
@@ -203,6 +218,11 @@ def ls_track(sim: Simulation, **kw) -> LsFixes:
     -------
     LsFixes
         Arrays of shape (T, N, 2) and (T, N).
+
+    Raises
+    ------
+    InvalidParameterError
+        A bad keyword value for :func:`ls_fixes`.
 
     Examples
     --------

@@ -211,6 +211,17 @@ class Scenario:
     prior_sigma : float
         Standard deviation of the initial coarse fix per coordinate [m];
         ``inf`` = no prior (the filter then starts uniform over the road).
+
+    Raises
+    ------
+    InvalidParameterError
+        A field outside its domain (the message names it).
+
+    Examples
+    --------
+    >>> sc = Scenario(vehicles_per_lane=2, sigma_r=2.0)
+    >>> sc.n_vehicles, sc.replace(alpha=1.0).alpha, sc == Scenario(vehicles_per_lane=2, sigma_r=2.0)
+    (8, 1.0, True)
     """
 
     n_lanes: int = 4
@@ -383,6 +394,17 @@ def _resolve_constellation(spec, week: int | None) -> tuple[tuple[Almanac, int],
 
 def scenario_from_mapping(spec: Mapping, where: str = "scenario") -> Scenario:
     """Build a :class:`Scenario` from a mapping (a TOML/YAML table), naming bad keys.
+
+    Parameters
+    ----------
+    spec : mapping
+        :class:`Scenario` fields (lists become tuples).
+    where : str
+        The table's name in the messages.
+
+    Returns
+    -------
+    Scenario
 
     Raises
     ------
@@ -599,6 +621,11 @@ def simulate(scenario: Scenario | None = None, rng=None) -> Simulation:
     Returns
     -------
     Simulation
+
+    Raises
+    ------
+    InvalidParameterError
+        ``scenario`` is not a :class:`Scenario`.
 
     Notes
     -----

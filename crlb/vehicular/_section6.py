@@ -85,6 +85,18 @@ def run_section6_sweep(
     Returns
     -------
     xarray.Dataset
+
+    Raises
+    ------
+    InvalidParameterError
+        An unknown or invalid parameter, or a bad grid (:func:`crlb.sweep.run_sweep`).
+
+    Examples
+    --------
+    >>> ds = run_section6_sweep({"sigma_r": [1.0, 3.0], "n_steps": [3], "vehicles_per_lane": [1],
+    ...                          "n_particles": [50], "burn_in": [0]}, quick=True)
+    >>> ds["mean_error"].shape  # (sigma_r, the other one-value parameters..., replicate)
+    (2, 1, 1, 1, 1, 1)
     """
     from crlb.sweep import run_sweep
 
@@ -127,7 +139,21 @@ def reduce_sweep(ds, dim: str) -> dict[str, NDArray[np.float64]]:
         (``neff_mean``, ``diverged_fraction``, ``mean_satellites_seen``, ...);
         ``cm_rmse``, ``rel_rmse`` and the split bounds RMS over replicates, and
         ``rel_rmse_median`` the median over replicates of the relative RMSE.
+
+    Raises
+    ------
+    InvalidParameterError
+        ``dim`` is not a grid dimension of ``ds``.
+
+    Examples
+    --------
+    >>> ds = run_section6_sweep({"sigma_r": [1.0, 3.0], "n_steps": [3], "vehicles_per_lane": [1],
+    ...                          "n_particles": [50], "burn_in": [0]}, quick=True)
+    >>> r = reduce_sweep(ds, "sigma_r")
+    >>> r["x"].tolist(), r["mean_error"].shape, bool((r["rmse"] >= r["mean_error"]).all())
+    ([1.0, 3.0], (2,), True)
     """
+    _check_dim(ds, dim)
     others = [d for d in ds.coords if d in ds.dims and d not in (dim, "replicate")]
     others = [d for d in others if not d.startswith("errors_") and not d.startswith("ls_")]
     sq = ds.squeeze([d for d in others if ds.sizes[d] == 1])
@@ -178,9 +204,25 @@ def reduce_steps(ds, dim: str | None = None) -> dict[str, NDArray[np.float64]]:
         ``bound_causal_rms`` RMS over replicates; ``neff_mean`` and
         ``diverged_fraction`` (means over replicates and vehicles); ``x`` the
         values of ``dim``.
+
+    Raises
+    ------
+    InvalidParameterError
+        The sweep has a burn-in (the per-step errors would miss its steps), or
+        ``dim`` is not a grid dimension of ``ds``.
+
+    Examples
+    --------
+    >>> ds = run_section6_sweep({"sigma_r": [1.0, 3.0], "n_steps": [3], "vehicles_per_lane": [1],
+    ...                          "n_particles": [50], "burn_in": [0]}, quick=True)
+    >>> s = reduce_steps(ds, "sigma_r")
+    >>> s["x"].tolist(), s["mean_error"].shape  # (sigma_r, step)
+    ([1.0, 3.0], (2, 3))
     """
     if "burn_in" not in ds.coords or np.any(np.asarray(ds["burn_in"]) != 0):
         raise InvalidParameterError("reduce_steps needs a sweep with burn_in = 0")
+    if dim is not None:
+        _check_dim(ds, dim)
     grid = [d for d in ds.coords if d in ds.dims and d not in ("replicate", dim)]
     sq = ds.squeeze([d for d in grid if ds.sizes[d] == 1])
     lead = [dim] if dim else []
@@ -209,3 +251,11 @@ def reduce_steps(ds, dim: str | None = None) -> dict[str, NDArray[np.float64]]:
     if dim:
         out["x"] = np.asarray(sq[dim].values)
     return out
+
+
+def _check_dim(ds, dim: str) -> None:
+    grid = [d for d in ds.dims if d in ds.coords and d != "replicate"]
+    if dim not in grid:
+        raise InvalidParameterError(
+            f"{dim!r} is not a swept parameter of this sweep (its grid: {', '.join(grid)})"
+        )

@@ -291,3 +291,12 @@ def test_command_line_overrides_and_saved_run(tmp_path):
     paths = save_run(run(cfg), tmp_path)
     assert json.loads(paths[0].read_text())["config"]["scenario"]["sigma_r"] == 2.0
     assert all(p.exists() for p in paths)
+
+
+def test_reductions_name_a_dimension_the_sweep_does_not_have():
+    grid = {"sigma_r": [1.0, 3.0], "n_steps": [3], "vehicles_per_lane": [1],
+            "n_particles": [50], "burn_in": [0]}  # fmt: skip
+    ds = run_section6_sweep(grid, quick=True)
+    for reduce in (reduce_sweep, reduce_steps):
+        with pytest.raises(InvalidParameterError, match="'sigma_R' is not a swept parameter"):
+            reduce(ds, "sigma_R")
