@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from crlb._lib.validate import positions_2d
 from crlb.information import los_nlos_information
 
-from ._save import save_figure
+from ._save import _finish
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -27,12 +27,6 @@ if TYPE_CHECKING:
     from crlb.design import DesignResult
 
 __all__ = ["plot_bound_map", "plot_design", "plot_feasible_region"]
-
-
-def _finish(fig: Figure, path: str | Path | None) -> Figure:
-    if path is not None:
-        save_figure(fig, path, bbox_inches="tight")
-    return fig
 
 
 def plot_design(
@@ -105,7 +99,7 @@ def plot_design(
     )
     ax.legend(fontsize=7)
     ax.grid(True, which="both", alpha=0.3)
-    return _finish(fig, path)
+    return _finish(fig, path, bbox_inches="tight")
 
 
 def plot_feasible_region(
@@ -200,7 +194,7 @@ def plot_feasible_region(
         fontsize=8,
     )
     fig.tight_layout()
-    return _finish(fig, path)
+    return _finish(fig, path, bbox_inches="tight")
 
 
 def plot_bound_map(
@@ -286,4 +280,4 @@ def plot_bound_map(
     ax.set_aspect("equal")
     ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
     ax.set_title(title or "Single-agent CRLB map (grey: not localizable)", fontsize=9)
-    return _finish(fig, path)
+    return _finish(fig, path, bbox_inches="tight")

@@ -96,3 +96,10 @@ def _release(fig: Any) -> None:
     pyplot = sys.modules.get("matplotlib.pyplot")
     if pyplot is not None and getattr(fig.canvas, "manager", None) is not None:
         pyplot.close(fig)
+
+
+def _finish(fig: Any, path: str | Path | None, **kw: Any) -> Any:
+    """``fig``, written to ``path`` first when one is given (a plot function's last step)."""
+    if path is not None:
+        save_figure(fig, path, **kw)
+    return fig

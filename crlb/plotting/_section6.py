@@ -19,19 +19,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._save import save_figure
+from ._save import _finish
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 __all__ = ["plot_run", "plot_split", "plot_steps", "plot_sweep"]
-
-
-def _finish(fig: Figure, path: str | Path | None) -> Figure:
-    if path is not None:
-        save_figure(fig, path)
-    return fig
 
 
 def _columns(data: Mapping[str, Any]):

@@ -16,7 +16,7 @@ import numpy as np
 
 from crlb.gnss import PAPER_TOW, PAPER_WEEK, azimuth_elevation, galileo_nominal, gps_nominal
 
-from ._save import save_figure
+from ._save import _finish
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -125,6 +125,4 @@ def plot_sky(
     )
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), fontsize=7, frameon=False)
     fig.tight_layout()
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    return _finish(fig, path)
