@@ -1,7 +1,7 @@
 """The design question: law answers against brute force over M and Theorem 2's
 eigenvalue trace, exact answers against direct enumeration of M, reproducibility,
 interval coverage, the separation principle across alpha, infeasible answers,
-bad inputs, JSON/text reports and figures."""
+bad inputs and the JSON/text reports (the figures: tests/plotting, tests/paper)."""
 
 import json
 import math
@@ -24,25 +24,22 @@ from crlb import (
     los_nlos_information,
     network_bounds,
 )
-from crlb.design import deployment_graph
-from crlb.design._design import (
+from crlb.design import (
     DesignProblem,
-    _Law,
-    _quantile_interval,
-    _task_points,
+    deployment_graph,
     design,
     design_task,
     exact_curve,
     law_curve,
     min_replicates,
     parse_statistic,
-    plot_design,
-    plot_feasible_region,
     search_many,
     smallest_meeting,
     summarize_bounds,
     wilson_interval,
 )
+from crlb.design._design import _Law, _task_points
+from crlb.design._statistics import _quantile_interval
 from crlb.scaling import anchor_law, rho_square, rho_torus
 from crlb.sweep import unit_seed
 
@@ -486,19 +483,6 @@ def test_text_and_dict_reports():
     assert law_text.startswith("Answer by the scaling law (alpha = 0.5): M = ")
 
 
-def test_plots_write_png_and_pdf(tmp_path):
-    res = design(small(alpha=(0.3, 0.9), statistic="q80"), replicates=16, seed=0, workers=1,
-                 extra_m=[2, 4, 8, 16])  # fmt: skip
-    for ext in ("png", "pdf"):
-        for fn in (plot_design, plot_feasible_region):
-            path = tmp_path / f"{fn.__name__}.{ext}"
-            fn(res, path)
-            assert path.stat().st_size > 1000
-    one = design(small(), method="law")
-    plot_feasible_region(one, tmp_path / "law.png")
-    assert (tmp_path / "law.png").stat().st_size > 1000
-
-
 @settings(max_examples=60, deadline=None)
 @given(st.lists(st.integers(0, 80), min_size=1, max_size=6), st.integers(0, 80), st.integers(1, 80))
 def test_search_many_equals_separate_searches(thresholds, start, hi):
@@ -509,11 +493,20 @@ def test_search_many_equals_separate_searches(thresholds, start, hi):
     assert len(rounds) <= 2 * math.log2(hi + 2) + 3  # lockstep: rounds, not evaluations
 
 
-@pytest.mark.slow
-def test_design_figures_quick(tmp_path):
-    from crlb.paper.figures.fig_design import main
+def test_results_compare_by_identity_hash_and_have_read_only_arrays():
+    from crlb.design import greedy_placement
 
-    paths = main(tmp_path, quick=True)
-    assert {p.suffix for p in paths} == {".png", ".pdf"} and len(paths) == 6
-    assert all(p.stat().st_size > 1000 for p in paths)
-    assert "Answer (alpha = 0.3)" in (tmp_path / "fig_design.txt").read_text()
+    res = design(small(), replicates=35, seed=0, workers=1)
+    agents = [[2.0, 2.0], [8.0, 3.0], [5.0, 8.0]]
+    sites = [[0.0, 0.0], [10.0, 0.0], [0.0, 10.0], [10.0, 10.0]]
+    placement = greedy_placement(agents, sites, 2, radius=9.0)
+    for obj, field in ((res, None), (res.law, "value"), (res.exact, "samples"),
+                       (placement, "objective")):  # fmt: skip
+        assert obj == obj and obj != type(obj).__new__(type(obj))  # identity, never raises
+        assert hash(obj) == hash(obj)
+        if field is not None:
+            with pytest.raises(ValueError, match="read-only"):
+                getattr(obj, field)[0] = 99.0
+    with pytest.raises(ValueError, match="read-only"):
+        placement.sites[0, 0] = 1.0
+    assert design(small(), method="law") != design(small(), method="law")  # no field-wise ==

@@ -1,9 +1,8 @@
-"""Tests of crlb.vehicular (one experiment, configuration, bounds, sweeps), the LS GPS
-baseline (crlb.vehicular) and the Section VI figure scripts at their quick size."""
+"""Tests of crlb.vehicular (one experiment, configuration, bounds, sweeps) and the LS GPS
+baseline (the Section VI figure scripts: tests/paper/test_figures.py)."""
 
 from __future__ import annotations
 
-import importlib
 import json
 import math
 
@@ -18,16 +17,13 @@ from crlb.vehicular import (
     FIX_OK,
     NO_FIX_FEW_SATELLITES,
     NO_FIX_SINGULAR,
-    Scenario,
-    ls_fixes,
-    ls_track,
-    simulate,
-)
-from crlb.vehicular._experiment import (
     RunConfig,
+    Scenario,
     config_from_mapping,
     config_from_params,
     load_config,
+    ls_fixes,
+    ls_track,
     merge_config,
     parse_overrides,
     reduce_steps,
@@ -37,6 +33,7 @@ from crlb.vehicular._experiment import (
     save_run,
     scenario_bounds,
     section6_task,
+    simulate,
     split_bounds,
     split_errors,
 )
@@ -277,21 +274,6 @@ def test_run_config_rejects_wrong_types():
         RunConfig(lost_error=0.0)
 
 
-# ------------------------------------------------------------------------------ figures
-
-FIGURES = ["mask", "ranging", "alpha", "ins", "radius", "neff", "convergence", "divergence"]
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize("name", FIGURES)
-def test_figure_scripts_run_quick(name, tmp_path):
-    module = importlib.import_module(f"crlb.paper.figures.fig_section6_{name}")
-    paths = module.main(tmp_path, quick=True)
-    assert {p.suffix for p in paths} >= {".png", ".pdf"}
-    assert all(p.exists() and p.stat().st_size > 0 for p in paths)
-    assert all(p.stat().st_size > 1000 for p in paths if p.suffix in (".png", ".pdf"))
-
-
 def test_package_exports_are_importable():
     assert crlb.ExGaussian(1.0, tau=5.0).mean == 5.0
 
@@ -309,3 +291,12 @@ def test_command_line_overrides_and_saved_run(tmp_path):
     paths = save_run(run(cfg), tmp_path)
     assert json.loads(paths[0].read_text())["config"]["scenario"]["sigma_r"] == 2.0
     assert all(p.exists() for p in paths)
+
+
+def test_reductions_name_a_dimension_the_sweep_does_not_have():
+    grid = {"sigma_r": [1.0, 3.0], "n_steps": [3], "vehicles_per_lane": [1],
+            "n_particles": [50], "burn_in": [0]}  # fmt: skip
+    ds = run_section6_sweep(grid, quick=True)
+    for reduce in (reduce_sweep, reduce_steps):
+        with pytest.raises(InvalidParameterError, match="'sigma_R' is not a swept parameter"):
+            reduce(ds, "sigma_R")
