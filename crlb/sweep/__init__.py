@@ -1,20 +1,21 @@
 """One engine for every Monte Carlo study: a task, a grid, replicates, a root seed.
 
 :func:`run_sweep` runs ``task(params, rng) -> dict`` over a parameter grid with
-deterministic per-unit seeds, resumable on-disk stores (:class:`Store`) and
-local or Dask executors; :func:`summarize` reduces the replicates.
+deterministic per-unit seeds (:func:`unit_seed`), resumable on-disk stores
+(:class:`Store`) and local or Dask executors; :func:`summarize` reduces the
+replicates. :func:`task` gives a task the stable name its stores record;
+:func:`add_sweep_arguments` and :func:`sweep_options` carry the execution
+options through a command line.
 """
 
-from ._engine import (
-    SweepError,
-    add_sweep_arguments,
-    gaussian_mean_task,
-    run_sweep,
-    summarize,
-    sweep_options,
-    unit_seed,
-)
+from crlb.errors import SweepError
+
+from ._engine import run_sweep
+from ._grid import unit_seed
+from ._options import add_sweep_arguments, sweep_options
 from ._store import FORMAT, Chunk, Store, SweepStoreWarning, canonical_json
+from ._summary import summarize
+from ._task import gaussian_mean_task, task
 
 __all__ = [
     "FORMAT",
@@ -28,5 +29,6 @@ __all__ = [
     "run_sweep",
     "summarize",
     "sweep_options",
+    "task",
     "unit_seed",
 ]

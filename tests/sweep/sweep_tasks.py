@@ -18,6 +18,8 @@ import time
 
 import numpy as np
 
+from crlb.sweep import task
+
 
 class TaskFailure(Exception):
     """Raised on purpose by the test tasks."""
@@ -46,6 +48,13 @@ mixed_task.sweep_parameters = ("a", "b", "c")
 
 def normal_task(params: dict, rng: np.random.Generator) -> dict:
     """One standard normal draw (independent of the params)."""
+    _log(params)
+    return {"z": rng.standard_normal()}
+
+
+@task("tests.sweep.old_module:renamed_task")
+def moved_task(params: dict, rng: np.random.Generator) -> dict:
+    """As :func:`normal_task`, under the stable name it had before it moved here."""
     _log(params)
     return {"z": rng.standard_normal()}
 

@@ -23,16 +23,20 @@ import pytest
 
 xr = pytest.importorskip("xarray")
 
+from crlb._lib import progress  # noqa: E402
 from crlb.errors import CrlbError, InvalidParameterError  # noqa: E402
 from crlb.sweep import (  # noqa: E402
     SweepError,
     SweepStoreWarning,
+    add_sweep_arguments,
     gaussian_mean_task,
     run_sweep,
     summarize,
+    sweep_options,
     unit_seed,
 )
 from crlb.sweep import _engine as sweep  # noqa: E402
+from crlb.sweep._task import task_name  # noqa: E402
 from tests.sweep import sweep_tasks  # noqa: E402
 
 ROOT = (
@@ -384,6 +388,115 @@ def test_store_refuses_another_study(tmp_path):
     assert json.loads((store / "study.json").read_text())["version"] == "2"
 
 
+# ---------------------------------------------------------------------- stable task names
+
+# The fingerprint strings crlb 0.1 stores hold (module:qualname before the subpackage
+# layout, `git show 4e89f05~1:crlb/sweep.py`), and the tasks that carry them now.
+OLD_TASK_NAMES = {
+    ("crlb.scaling._montecarlo", "anchor_law_task"): "crlb.montecarlo:anchor_law_task",
+    ("crlb.scaling._montecarlo", "agent_law_task"): "crlb.montecarlo:agent_law_task",
+    ("crlb.design._design", "design_task"): "crlb.design:design_task",
+    ("crlb.vehicular._experiment", "section6_task"): "crlb.simulate:section6_task",
+    ("crlb.sweep", "gaussian_mean_task"): "crlb.sweep:gaussian_mean_task",
+    ("crlb.paper.checks.check_agent_law", "angle_moments_task"): (
+        "paper_checks.check_agent_law:angle_moments_task"
+    ),
+    ("crlb.paper.checks.check_heterogeneous", "heterogeneous_task"): (
+        "paper_checks.check_heterogeneous:heterogeneous_task"
+    ),
+    ("crlb.paper.checks.check_mobile", "ins_score_task"): (
+        "paper_checks.check_mobile:ins_score_task"
+    ),
+    ("crlb.paper.checks.check_separation", "score_task"): (
+        "paper_checks.check_separation:score_task"
+    ),
+}
+
+
+@pytest.mark.parametrize(("where", "old"), OLD_TASK_NAMES.items(), ids=lambda x: str(x))
+def test_package_tasks_keep_their_pre_restructure_names(where, old):
+    import importlib
+
+    module, attr = where
+    function = getattr(importlib.import_module(module), attr)
+    assert task_name(function) == old
+    assert pickle.loads(pickle.dumps(function)) is function  # still sent by reference
+
+
+def test_untagged_task_is_named_module_and_qualname():
+    assert task_name(sweep_tasks.normal_task) == "tests.sweep.sweep_tasks:normal_task"
+    assert task_name(sweep_tasks.moved_task) == "tests.sweep.old_module:renamed_task"
+
+
+def test_store_of_a_moved_task_resumes(tmp_path, log):
+    store = tmp_path / "s"
+    ds = run_sweep(sweep_tasks.moved_task, GRID, replicates=2, store=store, workers=1, quiet=True)
+    assert ds.attrs["sweep_task"] == "tests.sweep.old_module:renamed_task"
+    assert json.loads((store / "study.json").read_text())["task"] == ds.attrs["sweep_task"]
+    n = len(log())
+    again = run_sweep(
+        sweep_tasks.moved_task, GRID, replicates=2, store=store, workers=1, quiet=True
+    )
+    xr.testing.assert_identical(again, ds)
+    assert len(log()) == n  # nothing recomputed
+
+
+def _old_store(root: Path, task: str, seed: int, units: dict[tuple[str, int], dict]) -> None:
+    """A store as crlb 0.1 wrote it, built by hand: study.json with the fingerprint (SHA-256
+    of the canonical JSON of the study), and one chunk file with ``units``."""
+    import hashlib
+
+    study = {
+        "format": "crlb.sweep/1",
+        "task": task,
+        "seed": str(seed),
+        "version": "",
+        "common_random_numbers": False,
+    }
+    text = json.dumps(study, sort_keys=True, separators=(",", ":"), ensure_ascii=True)
+    fingerprint = hashlib.sha256(text.encode()).hexdigest()
+    (root / "units").mkdir(parents=True)
+    (root / "study.json").write_text(json.dumps({**study, "fingerprint": fingerprint}, indent=1))
+    keys = [k for k, _ in units]
+    names = next(iter(units.values()))
+    np.savez(
+        root / "units" / "chunk.npz",
+        fingerprint=np.array(fingerprint),
+        keys=np.array(keys, dtype=str),
+        replicates=np.array([r for _, r in units], dtype=np.int64),
+        **{f"out:{n}": np.array([u[n] for u in units.values()]) for n in names},
+    )
+
+
+def test_store_written_with_the_old_fingerprint_resumes(tmp_path):
+    store = tmp_path / "old"
+    # replicate 0 of both points as 0.1 stored them (marked values, to see they are reused)
+    stored = {
+        ('{"n":4,"sigma":0.5}', 0): {"error": 123.0, "sq_error": 123.0**2},
+        ('{"n":16,"sigma":0.5}', 0): {"error": 321.0, "sq_error": 321.0**2},
+    }
+    _old_store(store, "crlb.sweep:gaussian_mean_task", 1, stored)
+    grid = {"n": [4, 16], "sigma": [0.5]}
+    ds = run_sweep(gaussian_mean_task, grid, replicates=2, seed=1, store=store, workers=1)
+    assert ds.error.sel(n=4, sigma=0.5, replicate=0).item() == 123.0
+    assert ds.error.sel(n=16, sigma=0.5, replicate=0).item() == 321.0
+    for n in (4, 16):  # replicate 1 is computed: the task with its unit seed
+        params = {"n": n, "sigma": 0.5}
+        want = gaussian_mean_task(params, np.random.default_rng(unit_seed(params, 1, seed=1)))
+        assert ds.error.sel(n=n, sigma=0.5, replicate=1).item() == want["error"]
+    assert not list((store / "units").glob("*.corrupt"))  # the old chunk is not foreign
+
+
+def test_task_decorator_checks_its_name():
+    from crlb.sweep import task
+
+    for bad in ("", "  ", None, 3):
+        with pytest.raises(InvalidParameterError, match="non-empty string"):
+            task(bad)
+    with pytest.raises(InvalidParameterError, match="decorates a function"):
+        task("x:y")(42)
+
+
 def test_store_directory_checks(tmp_path):
     (tmp_path / "notes.txt").write_text("mine")
     with pytest.raises(
@@ -602,19 +715,27 @@ class _FakeTTY:
 
 
 def test_progress_bar_only_on_a_terminal(monkeypatch, capsys):
-    pytest.importorskip("tqdm")
+    tqdm = pytest.importorskip("tqdm")
     _serial()
     assert capsys.readouterr().err == ""  # not a TTY under pytest
     fake = _FakeTTY()
     monkeypatch.setattr(sys, "stderr", fake)
-    assert sweep._progress(10, 0, "t", quiet=True) is None
-    bar = sweep._progress(10, 4, "t", quiet=False)
-    assert bar is not None and bar.n == 4
+    silent = progress.progress_bar(10, desc="t", show=False)  # quiet=True
+    assert not isinstance(silent, tqdm.tqdm)
+    bar = progress.progress_bar(10, initial=4, desc="t")  # quiet=False, on a terminal
+    assert isinstance(bar, tqdm.tqdm) and bar.n == 4
     bar.close()
+    with progress.silenced():  # e.g. crlb check --json: never a bar
+        assert not isinstance(progress.progress_bar(10, desc="t", show=True), tqdm.tqdm)
     fake.text.clear()
     monkeypatch.setattr(sweep, "_CHUNK_SECONDS", 0.01)
     run_sweep(sweep_tasks.slow_task, {"a": list(range(30))}, workers=1, quiet=False)
     assert "30/30" in "".join(fake.text)  # shown once the sweep lasts over a second
+    fake.text.clear()
+    run_sweep(sweep_tasks.slow_task, {"a": list(range(30))}, workers=1, quiet=True)
+    with progress.silenced():
+        run_sweep(sweep_tasks.slow_task, {"a": list(range(30))}, workers=1, quiet=False)
+    assert fake.text == []  # quiet, or silenced (crlb check --json): no bar
 
 
 # ---------------------------------------------------------------------- Dask
@@ -694,9 +815,9 @@ def test_command_line_options_drive_run_sweep(tmp_path):
     import argparse
 
     p = argparse.ArgumentParser()
-    sweep.add_sweep_arguments(p, seed=2012)
+    add_sweep_arguments(p, seed=2012)
     args = p.parse_args(["--workers", "1", "--store", str(tmp_path / "s"), "--chunk-size", "2"])
-    ds = run_sweep(sweep_tasks.mixed_task, GRID, replicates=3, **sweep.sweep_options(args))
+    ds = run_sweep(sweep_tasks.mixed_task, GRID, replicates=3, **sweep_options(args))
     xr.testing.assert_identical(ds, _serial(seed=2012))
     assert (tmp_path / "s" / "result.nc").exists()
     assert p.parse_args([]).seed == 2012
