@@ -70,6 +70,7 @@ from crlb.scaling import (
     uniform_deployments,
 )
 from crlb.sweep import run_sweep
+from crlb.sweep import task as sweep_task
 
 N, SIZE, RADIUS = 20, 100.0, 35.0  # existing agents, field side [m], finite radius [m]
 R_STRUCT = 25.0  # [m] for the structure rows: on a 100 m torus many pairs are > 2R apart
@@ -157,6 +158,7 @@ def study(cases, levels, n_deployments: int, quick: bool) -> list[AgentTrials]:
 MOMENTS = ("cos4", "cos2sin2", "xx", "xy")
 
 
+@sweep_task("paper_checks.check_agent_law:angle_moments_task")  # its name in crlb 0.1
 def angle_moments_task(params, rng) -> dict[str, float]:
     """Sums over ``params["samples"]`` draws of the quantities of :func:`angle_moments`, for
     :func:`crlb.sweep.run_sweep`: ``count`` kept draws, ``<name>_sum`` and ``<name>_sumsq``."""

@@ -38,6 +38,7 @@ from crlb.fisher import fisher_matrix, geometry_matrix
 from crlb.information import fisher_information
 from crlb.noise import ExGaussian, Gaussian, los_nlos
 from crlb.paper import CheckResult, Row, check_main
+from crlb.sweep import task as sweep_task
 
 from .check_separation import Z_ENTRY, Z_SCALAR, score_moments, score_study
 
@@ -64,6 +65,7 @@ def network() -> nx.Graph:
     return G
 
 
+@sweep_task("paper_checks.check_heterogeneous:heterogeneous_task")  # its name in crlb 0.1
 def heterogeneous_task(params, rng) -> dict[str, np.ndarray]:
     """Sweep task: :func:`~paper_checks.check_separation.score_moments` of :func:`network`."""
     return score_moments(network(), NOISE, params["samples"], rng)

@@ -55,6 +55,7 @@ from crlb.mobile import displacement_sigma, ins_information, mobile_bounds, mobi
 from crlb.noise import Gaussian
 from crlb.paper import CheckResult, Row, check_main
 from crlb.sweep import run_sweep
+from crlb.sweep import task as sweep_task
 
 SIGMA_INS, DT = 1.0, 0.1  # Section VI: 1 m/s, 100 ms
 NOISE = {"veh": Gaussian(1.0), "anchor": Gaussian(2.0)}
@@ -93,6 +94,7 @@ def difference_jacobian(T: int, n: int) -> np.ndarray:
 ENTRIES = (((0, 0), "t = 1"), ((1, 1), "t = 2"), ((0, 1), "(1, 2)"))  # of E[score score^T]
 
 
+@sweep_task("paper_checks.check_mobile:ins_score_task")  # its name in crlb 0.1
 def ins_score_task(params, rng) -> dict[str, np.ndarray]:
     """Sweep unit: sums over ``samples`` draws of the products of the INS score entries in
     :data:`ENTRIES`, and of their squares (one coordinate, ``T`` steps, ``sigma`` [m])."""

@@ -48,6 +48,7 @@ from crlb.network import agents
 from crlb.noise import ExGaussian, Gaussian, los_nlos
 from crlb.paper import CheckResult, Row, check_main
 from crlb.sweep import run_sweep
+from crlb.sweep import task as sweep_task
 
 Z_SCALAR = 4.0  # standard errors allowed on a scalar Monte Carlo comparison
 Z_ENTRY = 5.0  # on the largest of the matrix entries (see the module docstring)
@@ -159,6 +160,7 @@ def score_moments(G: nx.Graph, noise: Mapping, n_samples: int, rng) -> dict[str,
     return {"n": n_samples, "p_sum": P.sum(axis=0), "pp_sum": P.T @ P}
 
 
+@sweep_task("paper_checks.check_separation:score_task")  # its name in crlb 0.1
 def score_task(params, rng) -> dict[str, np.ndarray]:
     """Sweep task: :func:`score_moments` of the network of ``params["modality"]``."""
     m = params["modality"]
