@@ -80,6 +80,7 @@ from crlb.bounds import position_bounds
 from crlb.errors import InvalidParameterError
 from crlb.information import los_nlos_information
 from crlb.noise import ExGaussian, Gaussian, NoiseModel
+from crlb.sweep import task as sweep_task
 
 __all__ = [
     "DesignCurve",
@@ -329,6 +330,7 @@ def _base_geometry(params: dict, agents: NDArray[np.float64], new: NDArray[np.fl
     return geometry_matrices(agents[None], B[None], params["radius"], torus=torus)[0]
 
 
+@sweep_task("crlb.design:design_task")
 def design_task(params: dict, rng: np.random.Generator) -> dict[str, NDArray[np.float64]]:
     """One random deployment: the per-agent MSE bound at g = 1 [m^2 * (1/m^2) = 1].
 

@@ -81,6 +81,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from crlb._lib.validate import integer, positive, real
 from crlb.errors import InvalidParameterError
+from crlb.sweep import task as sweep_task
 
 from ._laws import (
     LawNotApplicableError,
@@ -1134,6 +1135,7 @@ def _task_trials(params: Mapping[str, Any], rng, driver):
     )
 
 
+@sweep_task("crlb.montecarlo:anchor_law_task")
 def anchor_law_task(params: Mapping[str, Any], rng: np.random.Generator) -> dict[str, NDArray]:
     """One unit of an anchor-law study: a batch of deployments, exact traces and Theorem 2.
 
@@ -1167,6 +1169,7 @@ def anchor_law_task(params: Mapping[str, Any], rng: np.random.Generator) -> dict
     }
 
 
+@sweep_task("crlb.montecarlo:agent_law_task")
 def agent_law_task(params: Mapping[str, Any], rng: np.random.Generator) -> dict[str, NDArray]:
     """One unit of an agent-law study: a batch of deployments, exact traces and Theorem 3.
 

@@ -79,6 +79,7 @@ from crlb.fisher import fisher_matrix
 from crlb.linalg import filtered_information, smoothed_information
 from crlb.mobile import MobileBounds, block_tridiagonal_bounds, mobile_bounds
 from crlb.plotting import save_figure
+from crlb.sweep import task as sweep_task
 
 from ._filter import DIVERGED_OFF_ROAD, DIVERGED_READINGS, FilterResult, FilterSettings, run_filter
 from ._gps_receiver import LsFixes, ls_track
@@ -790,6 +791,7 @@ _STEP_OUTPUTS = (
 )
 
 
+@sweep_task("crlb.simulate:section6_task")
 def section6_task(params: Mapping[str, Any], rng: np.random.Generator) -> dict[str, Any]:
     """One replicate of a Section VI experiment, for :func:`crlb.sweep.run_sweep`.
 
