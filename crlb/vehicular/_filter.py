@@ -85,7 +85,6 @@ False
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import dataclass
 
@@ -93,6 +92,7 @@ import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from crlb._lib.progress import track
 from crlb._lib.validate import integer, real
 from crlb.errors import InvalidParameterError
 
@@ -573,15 +573,7 @@ def _directed_links(sim: Simulation, t: int, bmean, bcov):
 
 
 def _progress(iterable, total: int, show: bool | None):
-    if show is None:
-        show = sys.stderr.isatty()
-    if not show:
-        return iterable
-    try:
-        from tqdm import tqdm
-    except ImportError:  # tqdm is optional
-        return iterable
-    return tqdm(iterable, total=total, desc="particle filter", unit="step", leave=False)
+    return track(iterable, total=total, desc="particle filter", unit="step", show=show, leave=False)
 
 
 def run_filter(
