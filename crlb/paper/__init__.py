@@ -16,6 +16,7 @@ from ._harness import (
     format_table,
     report_markdown,
     run_checks,
+    symbolic_row,
 )
 from ._reproduce import Reproduction, discover_figures, reproduce
 
@@ -31,4 +32,5 @@ __all__ = [
     "report_markdown",
     "reproduce",
     "run_checks",
+    "symbolic_row",
 ]

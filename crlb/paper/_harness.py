@@ -1,8 +1,8 @@
 """Results of the paper checks: a row per claim, a verdict, a Markdown report.
 
-Each script in the top-level ``paper_checks/`` package states one claim of the
-paper in its docstring and has ``main(quick=False, out=None) -> CheckResult``
-that computes both sides. A row compares the paper's value (or the law's) with
+Each script of :mod:`crlb.paper.checks` states one claim of the paper in its
+docstring and has ``main(quick=False, out=None) -> CheckResult`` that computes
+both sides. A row compares the paper's value (or the law's) with
 an exact computation, with its Monte Carlo standard error where there is one:
 
 * ``PASS``: they agree within the stated tolerance;
@@ -14,7 +14,8 @@ an exact computation, with its Monte Carlo standard error where there is one:
 ``crlb check`` runs every check (:func:`run_checks`) and writes the table.
 A check's ``main`` ends with ``return result.finish(out)`` (print the table,
 write its ``.md`` and ``.json`` into ``out``) and the script with
-``check_main(main)``.
+``check_main(main)``. :func:`symbolic_row` makes the row of a symbolic
+comparison (:func:`crlb.symbolic.compare.compare`).
 
 Examples
 --------
@@ -35,18 +36,21 @@ import json
 import math
 import pkgutil
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
-__all__ = ["CheckResult", "Row", "check_main", "format_table", "run_checks"]
+from crlb._lib.progress import silenced
+
+__all__ = ["CheckResult", "Row", "check_main", "format_table", "run_checks", "symbolic_row"]
 
 VERDICTS = ("PASS", "FAIL", "ERRATUM")
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class Row:
-    """One compared quantity.
+    """One compared quantity (read-only once made).
 
     Parameters
     ----------
@@ -80,7 +84,7 @@ class Row:
 
     def __post_init__(self) -> None:
         if self.verdict is None:
-            self.verdict = "PASS" if self.gap <= self.tol else "FAIL"
+            object.__setattr__(self, "verdict", "PASS" if self.gap <= self.tol else "FAIL")
         if self.verdict not in VERDICTS:
             raise ValueError(f"verdict must be one of {VERDICTS}, got {self.verdict!r}")
 
@@ -93,9 +97,13 @@ class Row:
         return abs(p - e) / abs(e) if e != 0 else abs(p - e)
 
 
-@dataclass
+@dataclass(eq=False)
 class CheckResult:
-    """The outcome of one paper check."""
+    """The outcome of one paper check.
+
+    A check builds it row by row, and :meth:`write` records the files it
+    writes in :attr:`artifacts`, so it is not frozen; it compares by identity.
+    """
 
     name: str
     claim: str
@@ -208,14 +216,17 @@ def run_checks(
 ) -> list[CheckResult]:
     """Run the paper checks (all, or the named ones) and return their results.
 
-    Each check prints its table as it finishes; ``quiet`` silences that (the
-    CLI's ``--json``). A check that raises is reported as a FAIL row naming
+    Each check prints its table as it finishes; ``quiet`` silences that and
+    every progress bar (the CLI's ``--json``). A check that raises is reported as a FAIL row naming
     the exception, so one broken check does not hide the others.
     """
     results = []
     for name in names or discover():
         buffer = io.StringIO()
-        with contextlib.redirect_stdout(buffer if quiet else sys.stdout):
+        with (
+            contextlib.redirect_stdout(buffer if quiet else sys.stdout),
+            silenced() if quiet else contextlib.nullcontext(),
+        ):
             try:
                 module = importlib.import_module(f"crlb.paper.checks.{name}")
                 result = module.main(quick=quick, out=out)
@@ -253,3 +264,81 @@ def report_markdown(results: list[CheckResult], title: str = "Paper checks") -> 
     for r in results:
         lines += ["", f"## {r.name} ({r.verdict})", "", r.claim, "", r.to_markdown()]
     return "\n".join(lines) + "\n"
+
+
+def symbolic_row(
+    claim: str,
+    paper: Any,
+    derived: Any,
+    *,
+    at: Mapping | None = None,
+    erratum: str | None = None,
+    note: str = "",
+) -> Row:
+    """Compare the paper's expression with the derived one as a symbolic check row.
+
+    Parameters
+    ----------
+    claim : str
+        The compared quantity, in the paper's notation.
+    paper, derived : sympy expression or Matrix
+        The paper's statement and the derivation's result (compared by
+        :func:`crlb.symbolic.compare.compare`: exact symbolic equality).
+    at : dict, optional
+        Sample values of the free symbols, used to show both sides as numbers
+        (a matrix by the entry where they differ most, else its largest entry).
+    erratum : str, optional
+        Which step differs and why, when the paper is known to be wrong here:
+        an unequal comparison becomes an ``ERRATUM`` row with this note
+        (without it, ``FAIL``).
+    note : str
+        Extra evidence appended to the note.
+
+    Returns
+    -------
+    Row
+        ``kind="symbolic"``, ``tol=0``. Equal expressions: ``paper == exact``
+        and ``PASS``.
+
+    Raises
+    ------
+    crlb.errors.InvalidParameterError
+        If one side is a matrix and the shapes differ.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> s = sp.Symbol("sigma", positive=True)
+    >>> symbolic_row("F_INS end block", 2 / s**2, 1 / s**2, at={s: 2},
+    ...              erratum="one reading only").verdict
+    'ERRATUM'
+    >>> symbolic_row("g of N(0, s^2)", 1 / s**2, s**-2, at={s: 2}).gap
+    0.0
+    """
+    from crlb.symbolic.compare import compare  # sympy loads only for symbolic checks
+
+    c = compare(claim, paper, derived, at=at)
+    if c.equal:
+        return Row(
+            claim,
+            c.derived_value,
+            c.derived_value,
+            tol=0.0,
+            verdict="PASS",
+            note=_join(f"derived: {c.derived_text}", c.where, note),
+            kind="symbolic",
+        )
+    shown = f"paper: {c.paper_text}; derived: {c.derived_text}"
+    return Row(
+        claim,
+        c.paper_value,
+        c.derived_value,
+        tol=0.0,
+        verdict="ERRATUM" if erratum else "FAIL",
+        note=_join(erratum or "", f"{c.where} shown" if c.where else "", shown, note),
+        kind="symbolic",
+    )
+
+
+def _join(*parts: str) -> str:
+    return "; ".join(p for p in parts if p)

@@ -9,6 +9,7 @@ with its error instead of stopping the run, and the return value says so.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import pkgutil
 import time
@@ -16,14 +17,16 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from crlb._lib.progress import silenced
+
 from ._harness import CheckResult, report_markdown, run_checks
 
 __all__ = ["Reproduction", "discover_figures", "reproduce"]
 
 
-@dataclass
+@dataclass(eq=False)
 class Reproduction:
-    """What :func:`reproduce` produced."""
+    """What :func:`reproduce` produced (filled as the run goes; compares by identity)."""
 
     out: Path
     checks: list[CheckResult]
@@ -69,12 +72,19 @@ def reproduce(
     figures, checks : list of str, optional
         Restrict to these module names.
     quiet : bool
-        Do not echo the checks' tables.
+        Do not echo the checks' tables, and show no progress bar.
     log : callable
         Progress messages (``print`` by default).
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    with silenced() if quiet else contextlib.nullcontext():
+        rep = _checks_and_figures(out, quick, figures, checks, quiet, log)
+    rep.index.write_text(_index(rep, quick))
+    return rep
+
+
+def _checks_and_figures(out: Path, quick: bool, figures, checks, quiet: bool, log) -> Reproduction:
     t0 = time.perf_counter()
     results = run_checks(quick=quick, names=checks, out=out / "checks", quiet=quiet)
     rep = Reproduction(out=out, checks=results)
@@ -90,7 +100,6 @@ def reproduce(
             rep.failures[name] = traceback.format_exc(limit=3)
             log(f"figure {name} FAILED")
         rep.seconds[name] = time.perf_counter() - t
-    rep.index.write_text(_index(rep, quick))
     return rep
 
 

@@ -12,27 +12,28 @@ printer) or :meth:`Derivation.latex`:
 >>> print(d.steps[-1][0])
 Appendix C's F_INS, as written: 2/sigma^2 on every diagonal block
 
-:func:`symbolic_row` turns a comparison of the paper's expression with the
-derived one into a :class:`crlb.paper.Row` of kind ``"symbolic"``: exact
-symbolic equality gives gap 0; otherwise both sides are evaluated at a stated
-sample point and the row is an ``ERRATUM`` (with the note saying which step
-differs) or a ``FAIL``.
+A derivation function builds its steps in a :class:`DerivationDraft` and
+returns ``draft.finish(result)``: the :class:`Derivation` it returns does not
+change afterwards. Comparing a derived expression with the paper's is
+:func:`crlb.symbolic.compare.compare`; the paper checks turn comparisons into
+table rows (:func:`crlb.paper.symbolic_row`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import sympy as sp
 
 from crlb.errors import InvalidParameterError
-from crlb.paper import Row
 
-__all__ = ["THEOREMS", "Derivation", "derive", "eq", "symbolic_row"]
+__all__ = ["THEOREMS", "Derivation", "DerivationDraft", "derive", "eq"]
 
 THEOREMS = ("separation", "anchor-law", "agent-law", "ins")
 """Names accepted by :func:`derive`."""
@@ -43,9 +44,11 @@ def eq(lhs: Any, rhs: Any) -> sp.Eq:
     return sp.Eq(lhs, rhs, evaluate=False)
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class Derivation:
     """A derivation: ordered steps, the result, and the identities checked.
+
+    Built by a :class:`DerivationDraft`; read-only once returned.
 
     Attributes
     ----------
@@ -53,13 +56,13 @@ class Derivation:
         Registry name (``"separation"``, ``"anchor-law"``, ...).
     title : str
         One line stating what is derived.
-    steps : list of (str, sympy object)
+    steps : tuple of (str, sympy object)
         Each step's description and expression (an ``Eq``, a ``Matrix``, ...).
     result : sympy object
         The final expression.
-    checks : dict of str to bool
+    checks : mapping of str to bool
         Identities verified during the derivation (True when they hold).
-    values : dict of str to sympy object
+    values : mapping of str to sympy object
         Named intermediate results (for the paper checks and tests).
     seconds : float
         Wall-clock time of the derivation [s] (set by :func:`derive`).
@@ -67,21 +70,20 @@ class Derivation:
 
     theorem: str
     title: str
-    steps: list[tuple[str, Any]] = field(default_factory=list)
+    steps: tuple[tuple[str, Any], ...] = ()
     result: Any = None
-    checks: dict[str, bool] = field(default_factory=dict)
-    values: dict[str, Any] = field(default_factory=dict)
+    checks: Mapping[str, bool] = dataclasses.field(default_factory=dict)
+    values: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     seconds: float = 0.0
 
-    def add(self, description: str, expr: Any) -> Any:
-        """Append a step and return its expression (for chaining)."""
-        self.steps.append((description, expr))
-        return expr
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "steps", tuple(self.steps))
+        object.__setattr__(self, "checks", MappingProxyType(dict(self.checks)))
+        object.__setattr__(self, "values", MappingProxyType(dict(self.values)))
 
-    def check(self, name: str, holds: bool) -> bool:
-        """Record a verified identity."""
-        self.checks[name] = bool(holds)
-        return bool(holds)
+    def __reduce__(self) -> tuple:  # the read-only mappings do not pickle: rebuild from dicts
+        fields = (self.theorem, self.title, self.steps, self.result)
+        return (Derivation, (*fields, dict(self.checks), dict(self.values), self.seconds))
 
     def text(self, *, use_unicode: bool = True, wrap_line: bool = False) -> str:
         """The steps, numbered, each expression pretty-printed by sympy."""
@@ -123,6 +125,44 @@ class Derivation:
 
     def __str__(self) -> str:
         return self.text()
+
+
+class DerivationDraft:
+    """A derivation being built: append steps, record checks and values, then :meth:`finish`.
+
+    Examples
+    --------
+    >>> x = sp.Symbol("x")
+    >>> d = DerivationDraft("demo", "A square")
+    >>> y = d.add("square x", eq(sp.Symbol("y"), x**2))
+    >>> d.check("y is even in x", y.rhs.subs(x, -x) == y.rhs)
+    True
+    >>> out = d.finish(y.rhs)
+    >>> out.result, dict(out.checks), len(out.steps)
+    (x**2, {'y is even in x': True}, 1)
+    """
+
+    def __init__(self, theorem: str, title: str) -> None:
+        self.theorem, self.title = theorem, title
+        self.steps: list[tuple[str, Any]] = []
+        self.checks: dict[str, bool] = {}
+        self.values: dict[str, Any] = {}
+
+    def add(self, description: str, expr: Any) -> Any:
+        """Append a step and return its expression (for chaining)."""
+        self.steps.append((description, expr))
+        return expr
+
+    def check(self, name: str, holds: bool) -> bool:
+        """Record a verified identity."""
+        self.checks[name] = bool(holds)
+        return bool(holds)
+
+    def finish(self, result: Any) -> Derivation:
+        """The finished, read-only :class:`Derivation` with ``result``."""
+        return Derivation(
+            self.theorem, self.title, tuple(self.steps), result, self.checks, self.values
+        )
 
 
 _LATEX_TEXT = {
@@ -195,113 +235,4 @@ anchor-law, agent-law, ins
         raise InvalidParameterError(f"unknown theorem {theorem!r}; known: {', '.join(THEOREMS)}")
     start = time.perf_counter()
     d = _registry()[theorem](**options)
-    d.seconds = time.perf_counter() - start
-    return d
-
-
-def _is_zero(x: Any) -> bool:
-    if isinstance(x, sp.MatrixBase):
-        return all(_is_zero(e) for e in x)
-    x = sp.sympify(x)
-    if x == 0:
-        return True
-    return sp.simplify(sp.expand(x)) == 0
-
-
-def _value(x: Any, at: Mapping) -> float:
-    return float(sp.N(sp.sympify(x).subs(dict(at))))
-
-
-def _entry(paper: sp.MatrixBase, derived: sp.MatrixBase, at: Mapping, equal: bool):
-    """The matrix entry shown in a row: the largest difference, else the largest entry."""
-    P = [_value(e, at) for e in paper]
-    D = [_value(e, at) for e in derived]
-    key = [abs(d) for d in D] if equal else [abs(p - d) for p, d in zip(P, D)]
-    k = max(range(len(key)), key=key.__getitem__)
-    return P[k], D[k], f"entry ({k // derived.cols}, {k % derived.cols})"
-
-
-def symbolic_row(
-    claim: str,
-    paper: Any,
-    derived: Any,
-    *,
-    at: Mapping | None = None,
-    erratum: str | None = None,
-    note: str = "",
-) -> Row:
-    """Compare the paper's expression with the derived one as a symbolic check row.
-
-    Parameters
-    ----------
-    claim : str
-        The compared quantity, in the paper's notation.
-    paper, derived : sympy expression or Matrix
-        The paper's statement and the derivation's result (small expressions:
-        equality is decided by ``simplify(expand(paper - derived)) == 0``).
-    at : dict, optional
-        Sample values of the free symbols, used to show both sides as numbers
-        (a matrix by the entry where they differ most, else its largest entry).
-    erratum : str, optional
-        Which step differs and why, when the paper is known to be wrong here:
-        an unequal comparison becomes an ``ERRATUM`` row with this note
-        (without it, ``FAIL``).
-    note : str
-        Extra evidence appended to the note.
-
-    Returns
-    -------
-    crlb.paper.Row
-        ``kind="symbolic"``, ``tol=0``. Equal expressions: ``paper == exact``
-        and ``PASS``.
-
-    Examples
-    --------
-    >>> s = sp.Symbol("sigma", positive=True)
-    >>> symbolic_row("F_INS end block", 2 / s**2, 1 / s**2, at={s: 2},
-    ...              erratum="one reading only").verdict
-    'ERRATUM'
-    >>> symbolic_row("g of N(0, s^2)", 1 / s**2, s**-2, at={s: 2}).gap
-    0.0
-    """
-    at = {} if at is None else at
-    if isinstance(paper, sp.MatrixBase) or isinstance(derived, sp.MatrixBase):
-        paper, derived = sp.Matrix(paper), sp.Matrix(derived)
-        if paper.shape != derived.shape:
-            raise InvalidParameterError(
-                f"{claim}: the paper's matrix is {paper.shape}, the derived one {derived.shape}"
-            )
-        equal = _is_zero(paper - derived)
-        p_value, d_value, where = _entry(paper, derived, at, equal)
-    else:
-        equal = _is_zero(sp.sympify(paper) - sp.sympify(derived))
-        p_value, d_value, where = _value(paper, at), _value(derived, at), ""
-    if equal:
-        return Row(
-            claim,
-            d_value,
-            d_value,
-            tol=0.0,
-            verdict="PASS",
-            note=_join(f"derived: {_short(derived)}", where, note),
-            kind="symbolic",
-        )
-    shown = f"paper: {_short(paper)}; derived: {_short(derived)}"
-    return Row(
-        claim,
-        p_value,
-        d_value,
-        tol=0.0,
-        verdict="ERRATUM" if erratum else "FAIL",
-        note=_join(erratum or "", f"{where} shown" if where else "", shown, note),
-        kind="symbolic",
-    )
-
-
-def _short(x: Any, limit: int = 160) -> str:
-    s = " ".join(sp.sstr(x).split())
-    return s if len(s) <= limit else s[: limit - 3] + "..."
-
-
-def _join(*parts: str) -> str:
-    return "; ".join(p for p in parts if p)
+    return dataclasses.replace(d, seconds=time.perf_counter() - start)

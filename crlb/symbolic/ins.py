@@ -33,7 +33,7 @@ from crlb._lib.validate import integer
 from crlb.errors import InvalidParameterError
 from crlb.symbolic import noise as symnoise
 
-from .derive import Derivation, eq
+from .derive import Derivation, DerivationDraft, eq
 from .separation import E, expectation_steps, independent_expectation
 
 __all__ = ["derive_ins", "ins_information", "ins_symbols", "paper_ins_information"]
@@ -189,7 +189,7 @@ def derive_ins(n_steps: int = 3, n_agents: int = 1, dim: int = 2) -> Derivation:
         :math:`1/\sigma^2`, and a common translation is in the null space.
     """
     T, Nn, d = _sizes(n_steps, n_agents, dim)
-    der = Derivation("ins", "INS Fisher matrix F_INS (mobile theorem, Appendix C)")
+    der = DerivationDraft("ins", "INS Fisher matrix F_INS (mobile theorem, Appendix C)")
     eta, readings, noises, residuals = _model(T, Nn, d)
     der.add(
         "readings s_t = u_t - u_{t-1} + w_t (t = 2..T), w ~ N(0, sigma^2) per coordinate, "
@@ -198,8 +198,7 @@ def derive_ins(n_steps: int = 3, n_agents: int = 1, dim: int = 2) -> Derivation:
     )
     if not readings:
         der.add("T = 1: no reading, F_INS = 0", sp.zeros(len(eta), len(eta)))
-        der.result = sp.zeros(len(eta), len(eta))
-        return der
+        return der.finish(sp.zeros(len(eta), len(eta)))
     ll = _loglik(readings)
     der.add("log-likelihood", eq(sp.Symbol("ell"), sp.expand_log(ll, force=True)))
     score = _score(ll, eta, residuals)
@@ -249,5 +248,4 @@ def derive_ins(n_steps: int = 3, n_agents: int = 1, dim: int = 2) -> Derivation:
         paper,
     )
     der.values.update({"F_INS": F, "hessian": H, "paper": paper, "paper block": path})
-    der.result = F
-    return der
+    return der.finish(F)

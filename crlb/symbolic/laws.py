@@ -44,7 +44,7 @@ import sympy as sp
 from crlb._lib.validate import integer
 from crlb.errors import InvalidParameterError
 
-from .derive import Derivation, eq
+from .derive import Derivation, DerivationDraft, eq
 from .geometry import angle_symbols, geometry_matrix
 from .separation import E, independent_expectation
 
@@ -108,7 +108,7 @@ _MOMENTS = {
 }
 
 
-def _moment_steps(d: Derivation, names: Sequence[str]) -> None:
+def _moment_steps(d: DerivationDraft, names: Sequence[str]) -> None:
     for name in names:
         a, b = _MOMENTS[name]
         h = sp.cos(PHI) ** a * sp.sin(PHI) ** b
@@ -238,9 +238,17 @@ def derive_anchor_law(n_agents: int = 2, n_new: int = 2) -> Derivation:
     expectation is infinite for :math:`\tilde M = 2` (and 3).
     """
     N_, Mn = integer("n_agents", n_agents, minimum=1), integer("n_new", n_new, minimum=1)
-    d = Derivation("anchor-law", "Scaling law for anchors (Theorem 2, Appendix A)")
+    d = DerivationDraft("anchor-law", "Scaling law for anchors (Theorem 2, Appendix A)")
     _moment_steps(d, ("E[cos^2]", "E[sin^2]", "E[cos sin]"))
+    _anchor_increment_steps(d, N_, Mn)
+    _neighbour_steps(d, N_)
+    law = _anchor_trace_steps(d, N_)
+    _jensen_gap_steps(d)
+    return d.finish(law)
 
+
+def _anchor_increment_steps(d: DerivationDraft, N_: int, Mn: int) -> None:
+    """The increment of F_G from ``Mn`` new anchors, the paper's form, its expectation."""
     G = _star_graph(N_, 0, Mn, new_anchors=True)
     G.remove_edges_from(
         [(u, v) for u, v in G.edges if not (str(u).startswith("z") or str(v).startswith("z"))]
@@ -268,7 +276,11 @@ def derive_anchor_law(n_agents: int = 2, n_new: int = 2) -> Derivation:
         "so by the strong law, for M~ anchors linked to every agent",
         eq(sp.MatrixSymbol("Delta", 2 * N_, 2 * N_), Mtilde / 2 * sp.Identity(2 * N_)),
     )
+    d.values.update({"increment": delta, "paper increment": paper, "E[increment]": mean})
 
+
+def _neighbour_steps(d: DerivationDraft, N_: int) -> None:
+    """rho = pi R^2 / A, and the expected increment with a finite radius."""
     frac = neighbour_fraction()
     d.add(
         "a new anchor is a neighbour of a given agent with probability (no boundary)",
@@ -279,7 +291,11 @@ def derive_anchor_law(n_agents: int = 2, n_new: int = 2) -> Derivation:
         "expected increment with radius R: rho M~/2 I, rho = pi R^2/A",
         eq(E(sp.MatrixSymbol("Delta", 2 * N_, 2 * N_)), rho * Mtilde / 2 * sp.Identity(2 * N_)),
     )
+    d.values["neighbour fraction"] = frac
 
+
+def _anchor_trace_steps(d: DerivationDraft, N_: int) -> sp.Expr:
+    """The trace of the inverse by eigenvalues, and Theorem 2 (returned)."""
     t = sp.Symbol("t", positive=True)
     a, b, c = sp.symbols("a b c", real=True)
     S = sp.Matrix([[a, b], [b, c]])
@@ -300,8 +316,11 @@ def derive_anchor_law(n_agents: int = 2, n_new: int = 2) -> Derivation:
         "with F = g F_G (Theorem 1) and F~ = g (F_G + rho M~/2 I): Theorem 2",
         eq(sp.Trace(sp.MatrixSymbol("Ftilde", 2 * N, 2 * N).I), law),
     )
+    return law
 
-    # Jensen gap: one agent, no other links.
+
+def _jensen_gap_steps(d: DerivationDraft) -> None:
+    """The Jensen gap of the trace for one agent and no other links."""
     m3 = 3
     cs = sp.symbols(f"c_1:{m3 + 1}", real=True)
     ss = sp.symbols(f"s_1:{m3 + 1}", real=True)
@@ -336,18 +355,7 @@ def derive_anchor_law(n_agents: int = 2, n_new: int = 2) -> Derivation:
         eq(sp.Integral(1 / sp.sin(D) ** 2, (D, 0, sp.pi)), two),
     )
     d.check("E tr = oo for M~ = 2", two == sp.oo)
-    d.values.update(
-        {
-            "increment": delta,
-            "paper increment": paper,
-            "E[increment]": mean,
-            "neighbour fraction": frac,
-            "E|Z|^2": ez2,
-            "E tr, M~ = 2": two,
-        }
-    )
-    d.result = law
-    return d
+    d.values.update({"E|Z|^2": ez2, "E tr, M~ = 2": two})
 
 
 def _permutation(n_old: int, n_new: int) -> list[int]:
@@ -488,13 +496,27 @@ def derive_agent_law(n_agents: int = 2, n_anchors: int = 1, n_new: int = 2) -> D
             f"a new agent needs at least 2 links to be localizable: n_agents + n_anchors = "
             f"{Nn + Mm}"
         )
-    Kv = Nn + Mm
-    d = Derivation("agent-law", "Scaling law for agents (Theorem 3, Appendix B)")
+    d = DerivationDraft("agent-law", "Scaling law for agents (Theorem 3, Appendix B)")
     _moment_steps(d, list(_MOMENTS))
+    blocks, ang = _agent_block_steps(d, Nn, Mm, Nt)
+    angles = list(ang.values())
+    _block_expectation_steps(d, blocks, angles, Nn + Mm, Nt)
+    _line_steps(d, Nn, Mm, Nt)
+    _cscs_steps(d, ang, Nn)
+    _paper_substitution_steps(d, blocks, angles, Nn, Nn + Mm, Nt)
+    _exact_schur_steps(d, blocks, Nn, Nn + Mm, Nt)
+    _translation_steps(d)
+    _finite_radius_steps(d)
+    _information_scaling_steps(d, Nn)
+    return d.finish(exact_agent_increment())
 
+
+def _agent_block_steps(
+    d: DerivationDraft, Nn: int, Mm: int, Nt: int
+) -> tuple[dict[str, sp.Matrix], dict]:
+    """(1) The blocks from the graph against the paper's D_R, D_I expressions."""
     blocks = agent_law_blocks(Nn, Mm, Nt)
     ang = _new_link_angles(Nn, Mm, Nt)
-    angles = list(ang.values())
     paper = _paper_blocks(Nn, Mm, Nt, ang)
     d.add(
         f"F~_G in the order [u_R; u_I; z_R; z_I] = [[F_G + Delta11, Delta12], "
@@ -514,14 +536,26 @@ def derive_agent_law(n_agents: int = 2, n_anchors: int = 1, n_new: int = 2) -> D
             -sp.MatrixSymbol("Delta_12^paper", 2 * Nn, 2 * Nt),
         ),
     )
+    d.values.update({"blocks": blocks, "paper blocks": paper})
+    return blocks, ang
 
+
+def _block_expectation_steps(
+    d: DerivationDraft, blocks: dict[str, sp.Matrix], angles: list, Kv: int, Nt: int
+) -> None:
+    """(2) E[Delta11] = N~/2 I and E[Delta22] = (N+M)/2 I."""
+    n2 = blocks["Delta11"].rows
     e11 = _expect_matrix(blocks["Delta11"], angles)
     e22 = _expect_matrix(blocks["Delta22"], angles)
     d.add("E[Delta11] (-> N~/2 I_2N)", e11)
     d.add("E[Delta22] (-> (N+M)/2 I_2N~)", e22)
-    d.check("E[Delta11] = N~/2 I", (e11 - sp.Rational(Nt, 2) * sp.eye(2 * Nn)).is_zero_matrix)
+    d.check("E[Delta11] = N~/2 I", (e11 - sp.Rational(Nt, 2) * sp.eye(n2)).is_zero_matrix)
     d.check("E[Delta22] = (N+M)/2 I", (e22 - sp.Rational(Kv, 2) * sp.eye(2 * Nt)).is_zero_matrix)
+    d.values.update({"E[Delta11]": e11, "E[Delta22]": e22})
 
+
+def _line_steps(d: DerivationDraft, Nn: int, Mm: int, Nt: int) -> None:
+    """(3) Eqns (F)-(G) entry by entry, against the paper's limits."""
     lines = agent_law_lines(Nn, Mm, Nt)
     for key, (desc, expr_kk, expr_kl, lim_kk, lim_kl) in lines.items():
         d.add(
@@ -541,6 +575,11 @@ def derive_agent_law(n_agents: int = 2, n_anchors: int = 1, n_new: int = 2) -> D
                 f"eqn {key} limits = paper's",
                 (lim_kk, lim_kl) == paper_limits[key] if Nn > 1 else lim_kk == paper_limits[key][0],
             )
+    d.values["lines"] = lines
+
+
+def _cscs_steps(d: DerivationDraft, ang: dict, Nn: int) -> None:
+    """Eqn (G), third line: c s c s = (1/4) sin 2phi sin 2phi, not the paper's sin phi sin phi."""
     c1, s1 = sp.cos(ang[(1, 1)]), sp.sin(ang[(1, 1)])
     c2, s2 = (sp.cos(ang[(1, 2)]), sp.sin(ang[(1, 2)])) if Nn > 1 else (c1, s1)
     wrong = sp.expand(c1 * s1 * c2 * s2 - s1 * s2 / 4)
@@ -562,13 +601,22 @@ def derive_agent_law(n_agents: int = 2, n_anchors: int = 1, n_new: int = 2) -> D
     )
     d.check("c s c s = (1/4) sin 2phi sin 2phi", right == 0)
     d.check("c s c s != (1/4) sin phi sin phi", wrong != 0)
+    d.values["cscs"] = (
+        c1 * s1 * c2 * s2,
+        s1 * s2 / 4,
+        sp.sin(2 * phi_k) * sp.sin(2 * phi_l) / 4,
+    )
 
+
+def _paper_substitution_steps(
+    d: DerivationDraft, blocks: dict[str, sp.Matrix], angles: list, Nn: int, Kv: int, Nt: int
+) -> None:
+    """(4) The paper's eqn (H) from Delta22^-1 -> 2/(N+M) I."""
     d12 = blocks["Delta12"]
     e1212 = _expect_matrix(d12 * d12.T, angles)
     target = sp.Rational(Nt, 4) * (sp.eye(2 * Nn) + _ones_blocks(Nn))
     d.add("E[Delta12 Delta12^T] (-> N~/4 (I + blockdiag(11^T, 11^T)))", e1212)
     d.check("E[Delta12 Delta12^T] = N~/4 (I + J)", (e1212 - target).is_zero_matrix)
-
     per_agent_paper = sp.eye(2 * Nn) / 2 - sp.Rational(2, Kv) * (target / Nt)
     d.add(
         "paper's step Delta22^-1 -> 2/(N+M) I: increment per new agent, "
@@ -579,8 +627,13 @@ def derive_agent_law(n_agents: int = 2, n_anchors: int = 1, n_new: int = 2) -> D
         "= eqn (H) at K = N + M",
         (per_agent_paper - paper_agent_increment(Nn).subs(K, Kv)).is_zero_matrix,
     )
+    d.values.update({"E[Delta12 Delta12^T]": e1212, "paper step": per_agent_paper})
 
-    # Exact expectation of the Schur complement.
+
+def _exact_schur_steps(
+    d: DerivationDraft, blocks: dict[str, sp.Matrix], Nn: int, Kv: int, Nt: int
+) -> None:
+    """(5) The exact expectation of the Schur complement, through the leverages h_kl."""
     d22 = blocks["Delta22"]
     offdiag_new = [d22[i, j] for i in range(2 * Nt) for j in range(2 * Nt) if (i % Nt) != (j % Nt)]
     d.check("Delta22 is block diagonal over the new agents", all(e == 0 for e in offdiag_new))
@@ -595,16 +648,7 @@ def derive_agent_law(n_agents: int = 2, n_anchors: int = 1, n_new: int = 2) -> D
             sp.MatAdd(FM, *(sp.MatrixSymbol(f"S_{j}", n2, n2) for j in range(1, Nt + 1))),
         ),
     )
-    cs = sp.symbols(f"c_1:{Kv + 1}", real=True)
-    ss = sp.symbols(f"s_1:{Kv + 1}", real=True)
-    us = [sp.Matrix([c, s]) for c, s in zip(cs, ss)]
-    gram = sum((u * u.T for u in us), sp.zeros(2, 2))
-    ginv = gram.adjugate() / gram.det()
-    h = [[sp.cancel((us[k].T * ginv * us[l])[0, 0]) for l in range(Kv)] for k in range(Kv)]
-    trace_rule = sp.cancel(sum(h[k][k] for k in range(Kv)) - 2)
-    row_rule = sp.cancel(
-        sum(h[0][l] * (us[0].T * us[l])[0, 0] for l in range(Kv)) - (cs[0] ** 2 + ss[0] ** 2)
-    )
+    trace_rule, row_rule = _leverage_rules(Kv)
     d.add(
         f"leverages h_kl = u_k^T Delta22_j^-1 u_l, u_k = (c_k, s_k), K = {Kv}: "
         "sum_k h_kk = 2 and sum_l h_kl u_k.u_l = |u_k|^2 = 1",
@@ -632,7 +676,26 @@ def derive_agent_law(n_agents: int = 2, n_anchors: int = 1, n_new: int = 2) -> D
         "1/(2K(K-1))",
         exact - paper_agent_increment(Nn).subs(K, Kv),
     )
+    d.values["exact"] = exact
 
+
+def _leverage_rules(Kv: int) -> tuple[sp.Expr, sp.Expr]:
+    """``sum_k h_kk - 2`` and ``sum_l h_1l u_1.u_l - |u_1|^2`` for ``Kv`` generic links."""
+    cs = sp.symbols(f"c_1:{Kv + 1}", real=True)
+    ss = sp.symbols(f"s_1:{Kv + 1}", real=True)
+    us = [sp.Matrix([c, s]) for c, s in zip(cs, ss)]
+    gram = sum((u * u.T for u in us), sp.zeros(2, 2))
+    ginv = gram.adjugate() / gram.det()
+    h = [[sp.cancel((us[k].T * ginv * us[l])[0, 0]) for l in range(Kv)] for k in range(Kv)]
+    trace_rule = sp.cancel(sum(h[k][k] for k in range(Kv)) - 2)
+    row_rule = sp.cancel(
+        sum(h[0][l] * (us[0].T * us[l])[0, 0] for l in range(Kv)) - (cs[0] ** 2 + ss[0] ** 2)
+    )
+    return trace_rule, row_rule
+
+
+def _translation_steps(d: DerivationDraft) -> None:
+    """The eigenvalue along a common translation: negative for the paper's eqn (H) at M = 0."""
     lam_paper, lam_exact = translation_eigenvalues()
     d.add(
         "eigenvalue along the common translation (1; 0): the paper's increment is negative "
@@ -643,7 +706,11 @@ def derive_agent_law(n_agents: int = 2, n_anchors: int = 1, n_new: int = 2) -> D
     )
     d.check("paper's translation eigenvalue < 0 at M = 0", sp.simplify(lam_paper.subs(M, 0)) < 0)
     d.check("exact translation eigenvalue = 0 at M = 0", sp.simplify(lam_exact.subs(M, 0)) == 0)
+    d.values["translation"] = (lam_paper, lam_exact)
 
+
+def _finite_radius_steps(d: DerivationDraft) -> None:
+    """A new agent that does not reach an agent adds nothing to that agent's rows."""
     S, far = finite_radius_increment()
     d.add(
         "finite radius: a new agent z linked to agents 1, 2 and anchor a1 but not to agent 3; "
@@ -651,37 +718,25 @@ def derive_agent_law(n_agents: int = 2, n_anchors: int = 1, n_new: int = 2) -> D
         sp.Tuple(S[0, 2], S[0, 5], S[2, 2]),
     )
     d.check("S_z is 0 on agents the new agent does not reach", far)
+    d.values["finite radius"] = S
 
+
+def _information_scaling_steps(d: DerivationDraft, Nn: int) -> None:
+    """With F = g F_G the increment scales with g (Theorem 3 writes 1/g)."""
     aa, bb, cc = sp.symbols("A B C", real=True)
     schur = lambda X, Y, Z: X - Y**2 / Z  # noqa: E731
     d.check(
         "Schur(g F~_G) = g Schur(F~_G)",
         sp.simplify(schur(g * aa, g * bb, g * cc) - g * schur(aa, bb, cc)) == 0,
     )
+    n2 = 2 * Nn
     d.add(
         "with F = g F_G, the increment scales with g (Theorem 3 writes 1/g); Sbar = E[S_j]",
         eq(
             sp.MatrixSymbol("Ftilde", n2, n2),
-            FM + g * Ntilde * sp.MatrixSymbol("Sbar", n2, n2),
+            sp.MatrixSymbol("F", n2, n2) + g * Ntilde * sp.MatrixSymbol("Sbar", n2, n2),
         ),
     )
-    d.values.update(
-        {
-            "blocks": blocks,
-            "paper blocks": paper,
-            "E[Delta11]": e11,
-            "E[Delta22]": e22,
-            "lines": lines,
-            "cscs": (c1 * s1 * c2 * s2, s1 * s2 / 4, sp.sin(2 * phi_k) * sp.sin(2 * phi_l) / 4),
-            "E[Delta12 Delta12^T]": e1212,
-            "paper step": per_agent_paper,
-            "exact": exact,
-            "translation": (lam_paper, lam_exact),
-            "finite radius": S,
-        }
-    )
-    d.result = exact_agent_increment()
-    return d
 
 
 def translation_eigenvalues() -> tuple[sp.Expr, sp.Expr]:

@@ -23,7 +23,7 @@ two link classes of densities :math:`p_1, p_2`,
 g*F_G
 >>> dict(d.steps)["E[s] = 0 and E[s^2] = g"]    # f_l,1 = df_l/d(eta_1)
 Matrix([[f_1,1**2*g + f_2,1**2*g]])
->>> d.checks
+>>> dict(d.checks)
 {'score = -sum_l s(n_l) grad f_l': True, 'E[s] = p(UL) - p(LL)': True, 'F - g F_G = 0': True}
 
 :func:`independent_expectation` is the rule engine (used for the angles of
@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable, Hashable, Sequence
+from dataclasses import dataclass
 
 import networkx as nx
 import sympy as sp
@@ -44,7 +45,7 @@ from crlb._lib.validate import integer
 from crlb.errors import InvalidParameterError
 from crlb.symbolic import noise as symnoise
 
-from .derive import Derivation, eq
+from .derive import Derivation, DerivationDraft, eq
 from .geometry import geometry_matrix, link_functions, position_symbols
 
 __all__ = [
@@ -296,7 +297,45 @@ def derive_separation(
     >>> d.checks["F_G = crlb.symbolic.geometry_matrix(G)"]
     True
     """
-    d = Derivation("separation", "Separation principle (Theorem 1): F = g(p) F_G")
+    d = DerivationDraft("separation", "Separation principle (Theorem 1): F = g(p) F_G")
+    m = _model(n_links, n_params, classes, graph)
+    outer, gsym, explicit = _score_steps(d, m, show_explicit=graph is None)
+    score_mean = _score_moment_steps(d, m)
+    F = _fisher_steps(d, m, outer)
+    FG = _geometry_checks(d, m, F, gsym, explicit, graph)
+    d.values.update(
+        {
+            "F": F,
+            "F_G": FG,
+            "g": {c: m.symbols[c][2] for c in m.distinct},
+            "E[s]": score_mean,
+            "gradients": explicit,
+        }
+    )
+    return d.finish(_separation_result_steps(d, m, FG))
+
+
+@dataclass(frozen=True, eq=False)
+class _Model:
+    """The measurement model of a separation derivation: parameters, links, noise classes."""
+
+    eta: list[sp.Symbol]  # the parameters
+    fs: list[sp.Expr]  # f_l(eta), one per link
+    labels: list[Hashable]  # each link's class (None: one class)
+    heterogeneous: bool  # classes given: one density per class
+    theta: tuple[sp.Symbol, ...]  # the measurements
+    noise: tuple[sp.Symbol, ...]  # n_l = theta_l - f_l
+    symbols: dict[Hashable, tuple[sp.FunctionClass, sp.FunctionClass, sp.Symbol]]  # p, s, g
+
+    @property
+    def distinct(self) -> list[Hashable]:
+        return list(self.symbols)
+
+
+def _model(
+    n_links: int, n_params: int, classes: Sequence[Hashable] | None, graph: nx.Graph | None
+) -> _Model:
+    """The generic model of ``n_links`` functions of ``n_params`` parameters, or a graph's."""
     if graph is not None:
         edges_classes_f = link_functions(graph)
         pos = position_symbols(graph)
@@ -320,36 +359,46 @@ def derive_separation(
             f"classes must give one label per link ({L} links), got {len(classes)}"
         )
     labels = [None] * L if classes is None else list(classes)
-    distinct = list(dict.fromkeys(labels))
-    sym = {c: _class_symbols(c) for c in distinct}
-    theta = sp.symbols(f"theta_1:{L + 1}", real=True)
-    noise = sp.symbols(f"n_1:{L + 1}", real=True)
+    return _Model(
+        eta,
+        fs,
+        labels,
+        classes is not None,
+        sp.symbols(f"theta_1:{L + 1}", real=True),
+        sp.symbols(f"n_1:{L + 1}", real=True),
+        {c: _class_symbols(c) for c in dict.fromkeys(labels)},
+    )
 
+
+def _score_steps(
+    d: DerivationDraft, m: _Model, *, show_explicit: bool
+) -> tuple[sp.Matrix, list[list[sp.Symbol]], dict[sp.Symbol, sp.Expr]]:
+    """Model, log-likelihood, score and its outer product (returned, with the gradient
+    symbols ``f_{l,i}`` and what they stand for)."""
+    sym, labels, noise = m.symbols, m.labels, m.noise
     d.add(
         "measurement model: theta_l = f_l(eta) + n_l, independent noise n_l ~ p"
-        + ("" if classes is None else "_c (density of the link's class c)"),
-        eq(sp.Matrix(theta), sp.Matrix(fs) + sp.Matrix(noise)),
+        + ("_c (density of the link's class c)" if m.heterogeneous else ""),
+        eq(sp.Matrix(m.theta), sp.Matrix(m.fs) + sp.Matrix(noise)),
     )
-    loglik = sum(sp.log(sym[c][0](t - f)) for c, t, f in zip(labels, theta, fs))
+    loglik = sum(sp.log(sym[c][0](t - f)) for c, t, f in zip(labels, m.theta, m.fs))
     d.add("log-likelihood", eq(sp.Symbol("ell"), loglik))
 
-    back = {t: n + f for t, n, f in zip(theta, noise, fs)}
+    back = {t: n + f for t, n, f in zip(m.theta, noise, m.fs)}
     to_score = {
         sp.Derivative(sym[c][0](n), n): sym[c][1](n) * sym[c][0](n) for c, n in zip(labels, noise)
     }
-    score = sp.Matrix([sp.diff(loglik, e).subs(back).doit().subs(to_score) for e in eta])
+    score = sp.Matrix([sp.diff(loglik, e).subs(back).doit().subs(to_score) for e in m.eta])
     # Work with one symbol f_{l,i} per gradient entry df_l/d(eta_i): the expectation only
     # needs the noise structure, and the explicit gradients go back in at the end.
-    grads = [[sp.diff(f, e) for e in eta] for f in fs]
-    gsym = [
-        [sp.Symbol(f"f_{l},{i}", real=True) for i in range(1, len(eta) + 1)]
-        for l in range(1, L + 1)
-    ]
-    explicit = {gsym[l][i]: grads[l][i] for l in range(L) for i in range(len(eta))}
+    grads = [[sp.diff(f, e) for e in m.eta] for f in m.fs]
+    P, L = len(m.eta), len(m.fs)
+    gsym = [[sp.Symbol(f"f_{l},{i}", real=True) for i in range(1, P + 1)] for l in range(1, L + 1)]
+    explicit = {gsym[l][i]: grads[l][i] for l in range(L) for i in range(P)}
     compact_score = sp.Matrix(
         [
             -sum(sym[c][1](n) * gsym[l][i] for l, (c, n) in enumerate(zip(labels, noise)))
-            for i in range(len(eta))
+            for i in range(P)
         ]
     )
     d.check(
@@ -358,101 +407,119 @@ def derive_separation(
     )
     d.add(
         "score d(ell)/d(eta), written in the noise n_l = theta_l - f_l and s = p'/p",
-        score if graph is None else compact_score,
+        score if show_explicit else compact_score,
     )
     d.add("notation: the gradients", tuple(eq(k, v) for k, v in explicit.items()))
     outer = (compact_score * compact_score.T).applyfunc(sp.expand)
     d.add("outer product of the score", outer)
+    return outer, gsym, explicit
 
-    steps = score_mean_derivation(sym[distinct[0]][0])
+
+def _score_moment_steps(d: DerivationDraft, m: _Model) -> sp.Expr:
+    """E[s] = p(UL) - p(LL) (its value under Theorem 1's assumption returned), the
+    regularity Theorem 1 needs, and the definition of g."""
+    p0, s0 = m.symbols[m.distinct[0]][:2]
+    steps = score_mean_derivation(p0)
     for desc, expr in steps:
         d.add(desc, expr)
-    d.check(
-        "E[s] = p(UL) - p(LL)",
-        steps[2][1].rhs == sym[distinct[0]][0](_UL) - sym[distinct[0]][0](_LL),
-    )
+    d.check("E[s] = p(UL) - p(LL)", steps[2][1].rhs == p0(_UL) - p0(_LL))
     regularity = regularity_steps()
     for desc, expr in regularity:
         d.add(desc, expr)
     d.values["boundary"] = regularity[0][1].rhs
     d.values["uniform boundary"] = regularity[1][1].rhs
-    for c in distinct:
-        p, _, g = sym[c]
+    for c in m.distinct:
+        p, _, g = m.symbols[c]
         dp = sp.Derivative(p(_N), _N)
         d.add(
             f"definition: g{'' if c is None else '_' + str(c)} = E[s(n)^2] = integral of p'^2/p",
             eq(g, sp.Integral(dp**2 / p(_N), (_N, _LL, _UL))),
         )
     n_l, n_m = sp.symbols("n_l n_m", real=True)
-    s0 = sym[distinct[0]][1]
     d.add(
         "independence: for l != m, E[s(n_l) s(n_m)] = E[s(n_l)] E[s(n_m)] = 0",
         eq(E(s0(n_l) * s0(n_m)), E(s0(n_l)) * E(s0(n_m))),
     )
+    return steps[-1][1].rhs
 
-    klass = dict(zip(noise, labels))
+
+def _fisher_steps(d: DerivationDraft, m: _Model, outer: sp.Matrix) -> sp.Matrix:
+    """E[score score^T] by linearity, independence, E[s] = 0 and E[s^2] = g (returned)."""
+    klass = dict(zip(m.noise, m.labels))
 
     def moment(v: sp.Symbol, h: sp.Expr) -> sp.Expr:
-        _, s, g = sym[klass[v]]
+        _, s, g = m.symbols[klass[v]]
         if h == s(v):
             return sp.Integer(0)
         if h == s(v) ** 2:
             return g
         return E(h)  # not needed by Theorem 1: left unevaluated
 
-    forms = [expectation_steps(x, noise) for x in outer]
-    P = len(eta)
+    forms = [expectation_steps(x, m.noise) for x in outer]
+    P = len(m.eta)
     d.add(
         "linearity of E (the gradients are deterministic)", sp.Matrix(P, P, [f[0] for f in forms])
     )
     d.add("independence of the link noises", sp.Matrix(P, P, [f[1] for f in forms]))
-    F = outer.applyfunc(lambda x: independent_expectation(x, noise, moment))
+    F = outer.applyfunc(lambda x: independent_expectation(x, m.noise, moment))
     d.add("E[s] = 0 and E[s^2] = g", F)
+    return F
 
-    FG = {c: sp.zeros(P, P) for c in distinct}
-    for c, grad in zip(labels, gsym):
+
+def _geometry_checks(
+    d: DerivationDraft,
+    m: _Model,
+    F: sp.Matrix,
+    gsym: list[list[sp.Symbol]],
+    explicit: dict[sp.Symbol, sp.Expr],
+    graph: nx.Graph | None,
+) -> dict[Hashable, sp.Matrix]:
+    """F_G per class from the gradient symbols; F - sum_c g_c F_G^c = 0; a graph's F_G."""
+    P = len(m.eta)
+    FG = {c: sp.zeros(P, P) for c in m.distinct}
+    for c, grad in zip(m.labels, gsym):
         v = sp.Matrix(grad)
         FG[c] += v * v.T
-    residual = (F - sum((sym[c][2] * FG[c] for c in distinct), sp.zeros(P, P))).applyfunc(sp.expand)
+    weighted = sum((m.symbols[c][2] * FG[c] for c in m.distinct), sp.zeros(P, P))
+    residual = (F - weighted).applyfunc(sp.expand)
     d.check(
-        "F - g F_G = 0" if classes is None else "F - sum_c g_c F_G^c = 0",
+        "F - sum_c g_c F_G^c = 0" if m.heterogeneous else "F - g F_G = 0",
         all(e == 0 for e in residual),
     )
     if graph is not None:
-        for c in distinct:
-            numeric = geometry_matrix(graph, link_class=None if classes is None else c)
+        for c in m.distinct:
+            numeric = geometry_matrix(graph, link_class=c if m.heterogeneous else None)
             d.check(
-                "F_G = crlb.symbolic.geometry_matrix(G)"
-                if classes is None
-                else f"F_G^{c} = crlb.symbolic.geometry_matrix(G, link_class={c!r})",
+                f"F_G^{c} = crlb.symbolic.geometry_matrix(G, link_class={c!r})"
+                if m.heterogeneous
+                else "F_G = crlb.symbolic.geometry_matrix(G)",
                 all(sp.simplify(e) == 0 for e in (FG[c].subs(explicit) - numeric)),
             )
-    d.values.update(
-        {
-            "F": F,
-            "F_G": FG,
-            "g": {c: sym[c][2] for c in distinct},
-            "E[s]": steps[-1][1].rhs,
-            "gradients": explicit,
-        }
-    )
-    F_sym = sp.MatrixSymbol("F", P, P)
-    if classes is None:
-        result = sym[None][2] * sp.MatrixSymbol("F_G", P, P)
-        d.add(
-            "geometry matrix F_G = sum_l grad f_l grad f_l^T",
-            eq(sp.MatrixSymbol("F_G", P, P), FG[None]),
+    return FG
+
+
+def _separation_result_steps(
+    d: DerivationDraft, m: _Model, FG: dict[Hashable, sp.Matrix]
+) -> sp.Expr:
+    """F_G written out, and the separation F = g F_G (or sum_c g_c F_G^c), returned."""
+    P = len(m.eta)
+    if m.heterogeneous:
+        result = sp.MatAdd(
+            *(m.symbols[c][2] * sp.MatrixSymbol(f"F_G^{c}", P, P) for c in m.distinct)
         )
-    else:
-        result = sp.MatAdd(*(sym[c][2] * sp.MatrixSymbol(f"F_G^{c}", P, P) for c in distinct))
-        for c in distinct:
+        for c in m.distinct:
             d.add(
                 f"geometry matrix of class {c}: sum over its links of grad f grad f^T",
                 eq(sp.MatrixSymbol(f"F_G^{c}", P, P), FG[c]),
             )
-    d.add("separation", eq(F_sym, result))
-    d.result = result
-    return d
+    else:
+        result = m.symbols[None][2] * sp.MatrixSymbol("F_G", P, P)
+        d.add(
+            "geometry matrix F_G = sum_l grad f_l grad f_l^T",
+            eq(sp.MatrixSymbol("F_G", P, P), FG[None]),
+        )
+    d.add("separation", eq(sp.MatrixSymbol("F", P, P), result))
+    return result
 
 
 def nlos_gaussian_density() -> sp.Expr:

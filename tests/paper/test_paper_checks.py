@@ -11,6 +11,7 @@ import functools
 import importlib
 import json
 import math
+from pathlib import Path
 
 import pytest
 
@@ -186,3 +187,39 @@ def test_score_moments_pool_the_per_sample_statistics():
     iu = np.triu_indices(6)
     z = np.abs(prod.mean(0) - F)[iu] / (prod.std(0, ddof=1)[iu] / np.sqrt(500))
     assert mom.compare(F)["max_z"] == pytest.approx(z.max(), rel=1e-9)
+
+
+def test_rows_are_read_only_and_results_compare_by_identity():
+    import dataclasses
+
+    from crlb.paper import Reproduction, Row
+
+    row = Row("sum", 2.0, 2.0, tol=1e-12)
+    assert row.verdict == "PASS"
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        row.verdict = "FAIL"
+    twin = Row("sum", 2.0, 2.0, tol=1e-12)
+    assert row == row and row != twin and len({row, twin}) == 2
+    a, b = CheckResult("demo", "c", [row]), CheckResult("demo", "c", [row])
+    assert a == a and a != b and len({a, b}) == 2
+    r1, r2 = Reproduction(out=Path("x"), checks=[]), Reproduction(out=Path("x"), checks=[])
+    assert r1 == r1 and r1 != r2 and len({r1, r2}) == 2
+
+
+def test_quiet_checks_show_no_progress_bar(monkeypatch):
+    from types import SimpleNamespace
+
+    from crlb._lib import progress
+    from crlb.paper import Row, run_checks
+    from crlb.paper import _harness as harness
+
+    seen = []
+
+    def main(quick, out):
+        seen.append(progress.shown(True))
+        return CheckResult("fake", "c", [Row("r", 1.0, 1.0)])
+
+    monkeypatch.setattr(harness.importlib, "import_module", lambda name: SimpleNamespace(main=main))
+    run_checks(names=["fake"], quiet=True)
+    run_checks(names=["fake"], quiet=False)
+    assert seen == [False, True]  # quiet (crlb check --json) silences every bar

@@ -12,9 +12,10 @@ import sympy as sp
 
 import crlb
 from crlb.errors import InvalidParameterError
+from crlb.paper import symbolic_row
 from crlb.paper.checks import check_symbolic_separation
 from crlb.symbolic import noise as symnoise
-from crlb.symbolic.derive import THEOREMS, Derivation, derive, symbolic_row
+from crlb.symbolic.derive import THEOREMS, Derivation, derive
 from crlb.symbolic.separation import (
     boundary_terms,
     derive_separation,

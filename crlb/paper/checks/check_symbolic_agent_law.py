@@ -38,8 +38,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from crlb.paper import CheckResult, check_main
-from crlb.symbolic.derive import symbolic_row
+from crlb.paper import CheckResult, check_main, symbolic_row
 from crlb.symbolic.laws import (
     K,
     M,

@@ -28,8 +28,7 @@ from pathlib import Path
 
 import sympy as sp
 
-from crlb.paper import CheckResult, check_main
-from crlb.symbolic.derive import symbolic_row
+from crlb.paper import CheckResult, check_main, symbolic_row
 from crlb.symbolic.laws import A, Mtilde, R, angle_moment, derive_anchor_law, g, rho
 
 NAME = "check_symbolic_anchor_law"

@@ -33,8 +33,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sp
 
-from crlb.paper import CheckResult, Row, check_main
-from crlb.symbolic.derive import symbolic_row
+from crlb.paper import CheckResult, Row, check_main, symbolic_row
 from crlb.symbolic.ins import derive_ins, sigma
 
 NAME = "check_symbolic_ins"

@@ -27,9 +27,8 @@ from pathlib import Path
 import networkx as nx
 import sympy as sp
 
-from crlb.paper import CheckResult, check_main
+from crlb.paper import CheckResult, check_main, symbolic_row
 from crlb.symbolic import noise as symnoise
-from crlb.symbolic.derive import symbolic_row
 from crlb.symbolic.geometry import geometry_matrix, paper_geometry_matrix, position_symbols
 from crlb.symbolic.separation import derive_separation, mixture_information_limit
 
