@@ -574,9 +574,7 @@ def mixture_information_limit(at: int, *, nlos: str = "exgaussian") -> sp.Expr:
         raise InvalidParameterError(f"nlos must be 'exgaussian' or 'gaussian', got {nlos!r}")
     if nlos == "exgaussian":
         return symnoise.fisher_information_limit(at)
-    if isinstance(at, bool) or at not in (0, 1):
-        raise InvalidParameterError(f"at must be 0 or 1 (an end of alpha in [0, 1]), got {at!r}")
-    if at == 1:
+    if symnoise._end(at) == 1:  # the same check of ``at`` as the ex-Gaussian limit
         return symnoise.gaussian_fisher_information()
     value = sp.integrate(
         sp.powsimp(symnoise.fisher_integrand(nlos_gaussian_density())),
