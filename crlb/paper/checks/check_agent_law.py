@@ -232,9 +232,28 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
     B = 30 if quick else 300
     levels = [100, 1000] if quick else [30, 100, 300, 1000, 3000]
     top = levels[-1]
-    rows: list[Row] = []
 
-    # 1. full connectivity
+    rows = _full_connectivity_rows(B, levels, quick)
+    if not quick:
+        rows += _large_network_rows(B, top)
+    rows += _finite_radius_rows(B, levels, quick)
+    rows += _structure_rows(top, quick)
+    rows += _g_scaling_rows()
+    rows += _moment_rows(quick)
+    rows += _validity_rows(quick)
+    result = CheckResult(
+        name="check_agent_law",
+        claim="Theorem 3 and its corollary: Schur complement of N~ new agents onto the existing "
+        "ones",
+        rows=rows,
+    )
+    return result.finish(out)
+
+
+def _full_connectivity_rows(B: int, levels: list[int], quick: bool) -> list[Row]:
+    """1. Full connectivity: Theorem 3 and its corollary against exact traces."""
+    top = levels[-1]
+    rows: list[Row] = []
     full = ((10, math.inf, True), (4, math.inf, True), (10, math.inf, False))
     for (M, _, torus), tr in zip(full, study(full, levels, B, quick)):
         field = "torus" if torus else "square"
@@ -288,24 +307,34 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
                     f"{M / (2 * K):.4f}",
                 )
             )
-    if not quick:
-        (tr,) = law_study(
-            "agents", [{"n_agents": 40, "n_anchors": 4, "radius": math.inf, "size": SIZE,
-                        "torus": True}], [top], n_deployments=B // 3, seed=SEED,
-        )  # fmt: skip
-        cor = tr.summary(1.0, kind="corollary")
-        rows.append(
-            _row_vs_exact(
-                f"full connectivity, torus, N = 40, M = 4: corollary vs exact, N~ = {top}",
-                cor.law_mean,
-                cor,
-                -1,
-                44.0,
-                "doubling N does not help (compare N = 20): the error is set by M",
-            )
-        )
+    return rows
 
-    # 2. finite radius
+
+def _large_network_rows(B: int, top: int) -> list[Row]:
+    """1b. The corollary for N = 40 (full size only): its error is set by M, not N."""
+    rows: list[Row] = []
+    (tr,) = law_study(
+        "agents", [{"n_agents": 40, "n_anchors": 4, "radius": math.inf, "size": SIZE,
+                    "torus": True}], [top], n_deployments=B // 3, seed=SEED,
+    )  # fmt: skip
+    cor = tr.summary(1.0, kind="corollary")
+    rows.append(
+        _row_vs_exact(
+            f"full connectivity, torus, N = 40, M = 4: corollary vs exact, N~ = {top}",
+            cor.law_mean,
+            cor,
+            -1,
+            44.0,
+            "doubling N does not help (compare N = 20): the error is set by M",
+        )
+    )
+    return rows
+
+
+def _finite_radius_rows(B: int, levels: list[int], quick: bool) -> list[Row]:
+    """2. Finite radius: the law's correction is indefinite; the corollary against exact traces."""
+    top = levels[-1]
+    rows: list[Row] = []
     finite = ((4, RADIUS, True), (4, RADIUS, False))
     for (M, _, torus), tr in zip(finite, study(finite, levels, B, quick)):
         field = "torus" if torus else "square"
@@ -345,7 +374,12 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
                 note=f"rho = {rho:.4f}",
             )
         )
-    # structure of the exact gain at R_STRUCT (torus), from the gain itself (no base needed)
+    return rows
+
+
+def _structure_rows(top: int, quick: bool) -> list[Row]:
+    """The structure of the exact gain at R_STRUCT (torus), from the gain itself."""
+    rows: list[Row] = []
     rho = rho_torus(R_STRUCT, SIZE)
     K = rho * (N + 4)
     (tr,) = study([(4, R_STRUCT, True)], [top], 10 if quick else 60, quick)
@@ -393,8 +427,12 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             "right; its off-diagonal structure is not",
         )
     )
+    return rows
 
-    # 3. g, not 1/g
+
+def _g_scaling_rows() -> list[Row]:
+    """3. The increment scales with g, not 1/g (erratum 3)."""
+    rows: list[Row] = []
     P, Q, Zn = uniform_deployments(1, (N, 10, 200), SIZE, rng=SEED + 3)
     base, big = _enlarged_network(P[0], Q[0], Zn[0], SIZE)
     n_big = len(big) - 10
@@ -421,8 +459,12 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
         )
     )
     rows.append(Row("corrected: the increment scales as g", g, ratio, tol=1e-10))
+    return rows
 
-    # 4. Appendix B's moments
+
+def _moment_rows(quick: bool) -> list[Row]:
+    """4. Appendix B's angle moments, and their independence within a radius."""
+    rows: list[Row] = []
     n = 200_000 if quick else 2_000_000
     pairs = ((0.25, 0.0), (1.0, 0.0), (1.5, 0.0))
     m0, *moms, m45 = angle_moments([(0.0, 0.0), *pairs, (1.0, 45.0)], n, quick)
@@ -479,8 +521,12 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             note="paper: -> 0; the exact coupling has xy blocks along the pair's direction",
         )
     )
+    return rows
 
-    # 5. validity condition
+
+def _validity_rows(quick: bool) -> list[Row]:
+    """5. The validity condition: M = 0, and the smallest eigenvalue of C."""
+    rows: list[Row] = []
     (tr0,) = study([(0, math.inf, True)], [200], 5, quick)
     gain0 = tr0.gain
     t0, _ = translation_gain(gain0, 200)
@@ -517,14 +563,7 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             f"(eigvalsh: {lam[2]:g})",
         )
     )
-
-    result = CheckResult(
-        name="check_agent_law",
-        claim="Theorem 3 and its corollary: Schur complement of N~ new agents onto the existing "
-        "ones",
-        rows=rows,
-    )
-    return result.finish(out)
+    return rows
 
 
 if __name__ == "__main__":

@@ -135,13 +135,23 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
     """
     B = 60 if quick else 1000
     levels = [30, 100, 300, 1000, 3000] + ([] if quick else [10000])
-    rows: list[Row] = []
-    trials = dict(zip((True, False), study(levels, B, quick)))
-    rho_t = rho_torus(RADIUS, SIZE)
-    rho_s, rho_d = rho_square(RADIUS, SIZE), rho_disk(RADIUS, SIZE**2)
+    torus, square = study(levels, B, quick)
+    rows = _torus_rows(torus)
+    rows += _square_rows(square, B)
+    rows += _errata_rows(torus)
+    rows += _exact_route_rows()
+    result = CheckResult(
+        name="check_anchor_law",
+        claim="Theorem 2: Tr(F~^-1) = (1/g) sum 1/(lambda_i + rho M~/2) for M~ random anchors",
+        rows=rows,
+    )
+    return result.finish(out)
 
-    # 1-2. torus: law with the exact rho, and the convergence rate
-    t = trials[True]
+
+def _torus_rows(t: AnchorTrials) -> list[Row]:
+    """1-2. Torus: the law with the exact rho, and the convergence rate ~ 1/M~."""
+    rows: list[Row] = []
+    rho_t = rho_torus(RADIUS, SIZE)
     s = t.summary(rho_t)
     m = rho_t * s.levels
     for i, M in enumerate(s.levels):
@@ -177,9 +187,13 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             f"{m0:.0f}",
         )
     )
+    return rows
 
-    # square: outside the theorem's assumption (boundary effects)
-    q = trials[False]
+
+def _square_rows(q: AnchorTrials, B: int) -> list[Row]:
+    """A square field: outside the theorem's assumption (boundary effects)."""
+    rows: list[Row] = []
+    rho_s, rho_d = rho_square(RADIUS, SIZE), rho_disk(RADIUS, SIZE**2)
     for name, rho in (("rho_square (mean link probability)", rho_s), ("pi R^2/A", rho_d)):
         sq = q.summary(rho)
         mm = rho * sq.levels
@@ -205,8 +219,15 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
                     + f"; {sq.n_skipped} of {B} deployments skipped (singular F_G)",
                 )
             )
+    return rows
 
-    # 3. errata
+
+def _errata_rows(t: AnchorTrials) -> list[Row]:
+    """3. Errata 1 and 2 (rho as printed, the proof's last line) and the statement, M~ = 100."""
+    rows: list[Row] = []
+    rho_t = rho_torus(RADIUS, SIZE)
+    s = t.summary(rho_t)
+    m = rho_t * s.levels
     i = list(s.levels).index(100)
     lam = np.where(t.localizable[:, None], t.eigenvalues, np.nan)
     area = math.pi * RADIUS**2
@@ -252,7 +273,14 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             "F_G and the factor 1/g, as in the statement (row above)",
         )
     )
-    # the exact route itself, against the core API on one deployment (independent assembly)
+    return rows
+
+
+def _exact_route_rows() -> list[Row]:
+    """The exact route itself against the core API on one deployment (independent assembly),
+    and erratum 2b (Appendix A's 1/g)."""
+    rows: list[Row] = []
+    g = 1.0 / SIGMA**2
     P, Q, Qn = uniform_deployments(1, (N_AGENTS, N_ANCHORS, 100), SIZE, rng=SEED + 1)
     G = _graph(P[0], np.concatenate([Q[0], Qn[0]]), RADIUS, SIZE)
     core = network_bounds(G, Gaussian(SIGMA)).trace
@@ -283,12 +311,7 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             "conclusions on F_G stand",
         )
     )
-    result = CheckResult(
-        name="check_anchor_law",
-        claim="Theorem 2: Tr(F~^-1) = (1/g) sum 1/(lambda_i + rho M~/2) for M~ random anchors",
-        rows=rows,
-    )
-    return result.finish(out)
+    return rows
 
 
 if __name__ == "__main__":

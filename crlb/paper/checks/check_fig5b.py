@@ -110,124 +110,11 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
     test_alphas = (0.01, 0.5, 0.99) if quick else (0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.99)
     rows: list[Row] = []
     for t in TAUS:
-        los, nlos = Gaussian(SIGMA), ExGaussian(SIGMA, t)
-        a = np.asarray(test_alphas)
-        _, dg = dg_curve(a, t)
-        sym = np.array([symbolic_dg(x, t) for x in a])
-        gp = los_nlos_information(a + FD_H, los, nlos)
-        gm = los_nlos_information(a - FD_H, los, nlos)
-        fd = (gp - gm) / (2 * FD_H)
-        # error model of central differences: h^2 |g'''| / 6 (g''' from second differences
-        # of the quadrature g' with step 10 h) plus rounding 1e-15 g / h; tolerance twice it
-        _, d3 = dg_curve(np.concatenate([a - 10 * FD_H, a + 10 * FD_H]), t)
-        g3 = np.abs(d3[a.size :] - 2 * dg + d3[: a.size]) / (10 * FD_H) ** 2
-        fd_err = 2 * (FD_H**2 * g3 / 6 + 1e-15 / FD_H) / np.abs(dg)
-        k = int(np.argmax(np.abs(dg - sym) / np.abs(sym)))
-        rows.append(
-            Row(
-                f"g'(alpha): crlb quadrature vs sympy integrand (worst alpha = {a[k]:g}, "
-                f"tau = {t:g})",
-                float(sym[k]),
-                float(dg[k]),
-                tol=1e-9,  # both are 1e-11-accurate quadratures of the same integral
-                note="independent routes: log-space quadrature vs the lambdified closed form",
-            )
-        )
-        k = int(np.argmax(np.abs(dg - fd) / np.abs(fd) / fd_err))
-        rows.append(
-            Row(
-                f"g'(alpha): quadrature vs central differences of g, h = {FD_H:g} "
-                f"(worst alpha = {a[k]:g}, tau = {t:g})",
-                float(fd[k]),
-                float(dg[k]),
-                tol=float(fd_err[k]),
-                note="tolerance = 2 (h^2 |g'''| / 6 + 1e-15 / h) / g', the central-difference "
-                f"error, with |g'''| ~ {g3[k]:.3g} from the quadrature g'",
-            )
-        )
-        end0, end1 = _end_values(t, symbolic=not quick)
-        _, dg_ends = dg_curve(np.array([0.0, 1.0]), t)
-        rows.append(
-            Row(
-                f"g'(0) = 0 (closed form) vs quadrature (tau = {t:g})",
-                float(dg_ends[0]),
-                end0,
-                tol=1e-12,  # absolute (exact value 0): quadrature of an exact derivative
-            )
-        )
-        rows.append(
-            Row(
-                f"g'(1) = 2 tau^2 / sigma^4 (closed form) vs quadrature (tau = {t:g})",
-                float(dg_ends[1]),
-                end1,
-                tol=1e-9,
-            )
-        )
-        # literal reading: |g'| large at both ends
-        rows.append(
-            Row(
-                f"literal: |g'| largest at low alpha as at high alpha (tau = {t:g})",
-                end1,
-                float(dg_ends[0]),
-                tol=0.5,
-                verdict="ERRATUM",
-                note="g is convex in alpha, so g' is non-decreasing: g'(0) = 0 exactly "
-                f"(second order: a small LOS fraction changes g by g''(0) alpha^2 / 2), while "
-                f"g'(1) = 2 tau^2/sigma^4 = {end1:g}. Corrected: g' is largest at alpha = 1 only; "
-                "what is large at low alpha (for tau >> sigma) is g''",
-            )
-        )
-        # curvature reading
-        pts = np.array([ENDS[0], 0.5, ENDS[1]])
-        _, dgp = dg_curve(pts + FD_H, t)
-        _, dgm = dg_curve(pts - FD_H, t)
-        g2 = (dgp - dgm) / (2 * FD_H)
-        for label, i in (("low", 0), ("high", 2)):
-            ratio = g2[i] / g2[1]
-            sharp = ratio > SHARP
-            rows.append(
-                Row(
-                    f"g' varies sharply at {label} alpha: g''({pts[i]:g}) vs g''(0.5) "
-                    f"(tau = {t:g})",
-                    float(g2[1]),
-                    float(g2[i]),
-                    tol=math.inf,
-                    verdict="PASS" if sharp else "ERRATUM",
-                    note=f"ratio {ratio:.3g} ({'>' if sharp else '<='} {SHARP:g}: "
-                    f"{'sharp' if sharp else 'not sharp for this tau'})",
-                )
-            )
-        # sensitivity reading: g'/g at the ends vs mid-range
-        g3, dg3 = dg_curve(pts, t)
-        sens = dg3 / g3
-        _, dg_tail = dg_curve(np.array([1.0 - 1e-6, 1.0 - 1e-12]), t)
-        tail = (
-            f"; g'(1 - 1e-6) = {dg_tail[0]:.3g}, g'(1 - 1e-12) = {dg_tail[1]:.3g} vs g'(1) = "
-            f"{end1:g}: the limit is approached only as the NLOS tail beats the Gaussian one "
-            "beyond n ~ sigma sqrt(2 ln(1/(1 - alpha))), i.e. slower than any power of 1 - alpha"
-        )
-        for label, i, what in (("low", 0, "LOS helps"), ("high", 2, "NLOS hurts")):
-            more = sens[i] > sens[1]
-            rows.append(
-                Row(
-                    f"a small fraction of {what} most at {label} alpha: g'/g at {pts[i]:g} vs "
-                    f"0.5 (tau = {t:g})",
-                    float(sens[1]),
-                    float(sens[i]),
-                    tol=math.inf,
-                    verdict="PASS" if more else "ERRATUM",
-                    note=f"relative change of the bound 1/g per unit alpha; ratio "
-                    f"{sens[i] / sens[1]:.3g}"
-                    + (
-                        tail
-                        if label == "high"
-                        else ""
-                        if more
-                        else "; corrected: at low alpha a small LOS fraction helps the bound "
-                        "less than at mid-range (g'(0) = 0)"
-                    ),
-                )
-            )
+        rows += _derivative_rows(t, np.asarray(test_alphas))
+        end_rows, end1 = _end_rows(t, quick)
+        rows += end_rows
+        rows += _curvature_rows(t)
+        rows += _sensitivity_rows(t, end1)
     result = CheckResult(
         name="check_fig5b",
         claim="Fig. 5(b): g'(alpha) varies sharply at low and high alpha (small LOS fraction "
@@ -235,6 +122,144 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
         rows=rows,
     )
     return result.finish(out)
+
+
+def _derivative_rows(t: float, a: np.ndarray) -> list[Row]:
+    """g'(alpha) at ``a``: the quadrature against the sympy integrand and central differences."""
+    rows: list[Row] = []
+    los, nlos = Gaussian(SIGMA), ExGaussian(SIGMA, t)
+    _, dg = dg_curve(a, t)
+    sym = np.array([symbolic_dg(x, t) for x in a])
+    gp = los_nlos_information(a + FD_H, los, nlos)
+    gm = los_nlos_information(a - FD_H, los, nlos)
+    fd = (gp - gm) / (2 * FD_H)
+    # error model of central differences: h^2 |g'''| / 6 (g''' from second differences
+    # of the quadrature g' with step 10 h) plus rounding 1e-15 g / h; tolerance twice it
+    _, d3 = dg_curve(np.concatenate([a - 10 * FD_H, a + 10 * FD_H]), t)
+    g3 = np.abs(d3[a.size :] - 2 * dg + d3[: a.size]) / (10 * FD_H) ** 2
+    fd_err = 2 * (FD_H**2 * g3 / 6 + 1e-15 / FD_H) / np.abs(dg)
+    k = int(np.argmax(np.abs(dg - sym) / np.abs(sym)))
+    rows.append(
+        Row(
+            f"g'(alpha): crlb quadrature vs sympy integrand (worst alpha = {a[k]:g}, tau = {t:g})",
+            float(sym[k]),
+            float(dg[k]),
+            tol=1e-9,  # both are 1e-11-accurate quadratures of the same integral
+            note="independent routes: log-space quadrature vs the lambdified closed form",
+        )
+    )
+    k = int(np.argmax(np.abs(dg - fd) / np.abs(fd) / fd_err))
+    rows.append(
+        Row(
+            f"g'(alpha): quadrature vs central differences of g, h = {FD_H:g} "
+            f"(worst alpha = {a[k]:g}, tau = {t:g})",
+            float(fd[k]),
+            float(dg[k]),
+            tol=float(fd_err[k]),
+            note="tolerance = 2 (h^2 |g'''| / 6 + 1e-15 / h) / g', the central-difference "
+            f"error, with |g'''| ~ {g3[k]:.3g} from the quadrature g'",
+        )
+    )
+    return rows
+
+
+def _end_rows(t: float, quick: bool) -> tuple[list[Row], float]:
+    """g'(0) = 0 and g'(1) = 2 tau^2 / sigma^4, and the literal reading; also g'(1)."""
+    rows: list[Row] = []
+    end0, end1 = _end_values(t, symbolic=not quick)
+    _, dg_ends = dg_curve(np.array([0.0, 1.0]), t)
+    rows.append(
+        Row(
+            f"g'(0) = 0 (closed form) vs quadrature (tau = {t:g})",
+            float(dg_ends[0]),
+            end0,
+            tol=1e-12,  # absolute (exact value 0): quadrature of an exact derivative
+        )
+    )
+    rows.append(
+        Row(
+            f"g'(1) = 2 tau^2 / sigma^4 (closed form) vs quadrature (tau = {t:g})",
+            float(dg_ends[1]),
+            end1,
+            tol=1e-9,
+        )
+    )
+    # literal reading: |g'| large at both ends
+    rows.append(
+        Row(
+            f"literal: |g'| largest at low alpha as at high alpha (tau = {t:g})",
+            end1,
+            float(dg_ends[0]),
+            tol=0.5,
+            verdict="ERRATUM",
+            note="g is convex in alpha, so g' is non-decreasing: g'(0) = 0 exactly "
+            f"(second order: a small LOS fraction changes g by g''(0) alpha^2 / 2), while "
+            f"g'(1) = 2 tau^2/sigma^4 = {end1:g}. Corrected: g' is largest at alpha = 1 only; "
+            "what is large at low alpha (for tau >> sigma) is g''",
+        )
+    )
+    return rows, end1
+
+
+def _curvature_rows(t: float) -> list[Row]:
+    """The curvature reading: g'' near the ends against g''(0.5)."""
+    rows: list[Row] = []
+    pts = np.array([ENDS[0], 0.5, ENDS[1]])
+    _, dgp = dg_curve(pts + FD_H, t)
+    _, dgm = dg_curve(pts - FD_H, t)
+    g2 = (dgp - dgm) / (2 * FD_H)
+    for label, i in (("low", 0), ("high", 2)):
+        ratio = g2[i] / g2[1]
+        sharp = ratio > SHARP
+        rows.append(
+            Row(
+                f"g' varies sharply at {label} alpha: g''({pts[i]:g}) vs g''(0.5) (tau = {t:g})",
+                float(g2[1]),
+                float(g2[i]),
+                tol=math.inf,
+                verdict="PASS" if sharp else "ERRATUM",
+                note=f"ratio {ratio:.3g} ({'>' if sharp else '<='} {SHARP:g}: "
+                f"{'sharp' if sharp else 'not sharp for this tau'})",
+            )
+        )
+    return rows
+
+
+def _sensitivity_rows(t: float, end1: float) -> list[Row]:
+    """The sensitivity reading: g'/g near the ends against mid-range."""
+    rows: list[Row] = []
+    pts = np.array([ENDS[0], 0.5, ENDS[1]])
+    g3, dg3 = dg_curve(pts, t)
+    sens = dg3 / g3
+    _, dg_tail = dg_curve(np.array([1.0 - 1e-6, 1.0 - 1e-12]), t)
+    tail = (
+        f"; g'(1 - 1e-6) = {dg_tail[0]:.3g}, g'(1 - 1e-12) = {dg_tail[1]:.3g} vs g'(1) = "
+        f"{end1:g}: the limit is approached only as the NLOS tail beats the Gaussian one "
+        "beyond n ~ sigma sqrt(2 ln(1/(1 - alpha))), i.e. slower than any power of 1 - alpha"
+    )
+    for label, i, what in (("low", 0, "LOS helps"), ("high", 2, "NLOS hurts")):
+        more = sens[i] > sens[1]
+        rows.append(
+            Row(
+                f"a small fraction of {what} most at {label} alpha: g'/g at {pts[i]:g} vs "
+                f"0.5 (tau = {t:g})",
+                float(sens[1]),
+                float(sens[i]),
+                tol=math.inf,
+                verdict="PASS" if more else "ERRATUM",
+                note=f"relative change of the bound 1/g per unit alpha; ratio "
+                f"{sens[i] / sens[1]:.3g}"
+                + (
+                    tail
+                    if label == "high"
+                    else ""
+                    if more
+                    else "; corrected: at low alpha a small LOS fraction helps the bound "
+                    "less than at mid-range (g'(0) = 0)"
+                ),
+            )
+        )
+    return rows
 
 
 if __name__ == "__main__":

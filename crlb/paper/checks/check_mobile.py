@@ -158,11 +158,23 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
     N, d = 4, 2
     n = N * d
     sigma = displacement_sigma(sigma_ins=SIGMA_INS, dt=DT)  # 0.1 m
-    rows: list[Row] = []
-
-    # 1. structure
     F = mobile_fisher(graphs, NOISE, sigma_ins=SIGMA_INS, dt=DT).toarray()
     FINS = ins_information(N, T, sigma, dim=d).toarray()
+    rows = _structure_rows(F, FINS, T, n)
+    rows += _ins_rows(FINS, T, n, sigma)
+    rows += _score_rows(T, R, sigma, quick)
+    rows += _bound_rows(graphs, F, T, N, d)
+    result = CheckResult(
+        name="check_mobile",
+        claim="Mobile case: F = g F_G + F_INS, block tridiagonal; full and causal CRLB",
+        rows=rows,
+    )
+    return result.finish(out)
+
+
+def _structure_rows(F: np.ndarray, FINS: np.ndarray, T: int, n: int) -> list[Row]:
+    """1. Structure: F_G block diagonal, F block tridiagonal (blocks of size ``n``)."""
+    rows: list[Row] = []
     FG = F - FINS
     off_g, off_f = 0.0, 0.0
     for a in range(T):
@@ -174,8 +186,12 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
                 off_f = max(off_f, blk)
     rows.append(Row("F_G block diagonal: max abs F_G(t, t'), t != t'", 0.0, off_g, tol=0.0))
     rows.append(Row("F block tridiagonal: max abs F(t, t'), abs(t - t') > 1", 0.0, off_f, tol=0.0))
+    return rows
 
-    # 2. F_INS: Jacobian route and Appendix C's entries
+
+def _ins_rows(FINS: np.ndarray, T: int, n: int, sigma: float) -> list[Row]:
+    """2. F_INS: the Jacobian route, Appendix C's entries, the theorem's scale and units."""
+    rows: list[Row] = []
     J = difference_jacobian(T, n)
     exact = J.T @ J / sigma**2
     np_gap = np.abs(FINS - exact).max() / np.abs(exact).max()
@@ -238,8 +254,12 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             f"{sigma:g} m: 2/(sigma_INS dt)^2 = {2 * q:g} m^-2, not 2 m^-2",
         )
     )
+    return rows
 
-    # Monte Carlo of the score outer product (one coordinate, T steps)
+
+def _score_rows(T: int, R: int, sigma: float, quick: bool) -> list[Row]:
+    """3. F_INS by Monte Carlo of the score outer product (one coordinate, T steps, R draws)."""
+    rows: list[Row] = []
     per_unit = 20_000
     ds = run_sweep(
         ins_score_task,
@@ -266,8 +286,14 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
                 note="5 standard errors",
             )
         )
+    return rows
 
-    # 4. bounds: recursions vs inversion in 50-digit arithmetic, inf vs dense eigen-analysis
+
+def _bound_rows(graphs: list[nx.Graph], F: np.ndarray, T: int, N: int, d: int) -> list[Row]:
+    """4. Bounds: the recursions against inversion in 50-digit arithmetic, and the
+    non-identifiable pairs against a dense eigen-analysis."""
+    rows: list[Row] = []
+    n = N * d
     b = mobile_bounds(graphs, NOISE, sigma_ins=SIGMA_INS, dt=DT)
     rowsN = np.arange(N)[:, None] + N * np.arange(d)[None, :]
     ok = _dense_identifiable(F, np.concatenate([rowsN + t * n for t in range(T)])).reshape(T, N)
@@ -320,13 +346,7 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             f"{'yes' if same else 'NO'}",
         )
     )
-
-    result = CheckResult(
-        name="check_mobile",
-        claim="Mobile case: F = g F_G + F_INS, block tridiagonal; full and causal CRLB",
-        rows=rows,
-    )
-    return result.finish(out)
+    return rows
 
 
 if __name__ == "__main__":

@@ -38,7 +38,8 @@ from pathlib import Path
 
 import sympy as sp
 
-from crlb.paper import CheckResult, check_main, symbolic_row
+from crlb.paper import CheckResult, Row, check_main, symbolic_row
+from crlb.symbolic.derive import Derivation
 from crlb.symbolic.laws import (
     K,
     M,
@@ -57,14 +58,25 @@ CLAIM = "Theorem 3 / Appendix B: F~ -> F + (N~/2)((1 - 1/(N+M)) I - J/(N+M))"
 
 def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
     """Run the check (always fast; ``quick`` is accepted for the common interface)."""
-    result = CheckResult(NAME, CLAIM)
-    rows = result.rows
     Nn, Mm, Nt = 2, 1, 2
     d = derive_agent_law(Nn, Mm, Nt)
+    angles = sorted(d.values["blocks"]["F~_G"].free_symbols, key=str)
+    at = {s: sp.Rational(k + 1, 5) for k, s in enumerate(angles)}  # sample link angles
+    rows = _block_rows(d, Nn, Mm, Nt, at)
+    rows += _line_rows(d, Nt, at)
+    rows += _increment_rows(d, Nn, Mm, Nt)
+    rows += _theorem_rows(d)
+    result = CheckResult(NAME, CLAIM, rows)
+    if out is not None:
+        result.artifacts += d.write(out, NAME)
+    return result.finish()  # prints the table; the derivation holds the files
+
+
+def _block_rows(d: Derivation, Nn: int, Mm: int, Nt: int, at: dict) -> list[Row]:
+    """The blocks Delta11, Delta22, Delta12 against eqns (C), (D), and their expectations."""
+    rows: list[Row] = []
     v = d.values
     blocks, paper = v["blocks"], v["paper blocks"]
-    angles = sorted(blocks["F~_G"].free_symbols, key=str)
-    at = {s: sp.Rational(k + 1, 5) for k, s in enumerate(angles)}
     size = f"(N, M, N~) = ({Nn}, {Mm}, {Nt})"
     rows.append(
         symbolic_row(f"Delta11 as in Appendix B {size}", paper["Delta11"], blocks["Delta11"], at=at)
@@ -93,6 +105,13 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             v["E[Delta22]"],
         )
     )
+    return rows
+
+
+def _line_rows(d: Derivation, Nt: int, at: dict) -> list[Row]:
+    """Eqns (F)-(G) of Appendix B: each line's limit, and the third line's identity."""
+    rows: list[Row] = []
+    v = d.values
     nt = sp.Integer(Nt)
     paper_lim = {"(F)": (3 * nt / 8, nt / 4), "(G1)": (0, 0), "(G2)": (nt / 8, 0), "(G3)": (0, 0)}
     names = {
@@ -128,6 +147,14 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             ),
         )
     )
+    return rows
+
+
+def _increment_rows(d: Derivation, Nn: int, Mm: int, Nt: int) -> list[Row]:
+    """Eqn (H), the increment per new agent: the paper's algebra and the exact expectation."""
+    rows: list[Row] = []
+    v = d.values
+    nt = sp.Integer(Nt)
     J = sp.eye(2 * Nn) + sp.diag(sp.ones(Nn, Nn), sp.ones(Nn, Nn))
     rows.append(
         symbolic_row(
@@ -186,6 +213,13 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             ),
         )
     )
+    return rows
+
+
+def _theorem_rows(d: Derivation) -> list[Row]:
+    """Theorem 3 itself: the scale g (not 1/g), and the finite-radius substitution."""
+    rows: list[Row] = []
+    v = d.values
     X = sp.Symbol("X")
     F = sp.Symbol("F")
     rows.append(
@@ -217,9 +251,7 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             ),
         )
     )
-    if out is not None:
-        result.artifacts += d.write(out, NAME)
-    return result.finish()  # prints the table; the derivation holds the files
+    return rows
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -28,7 +28,8 @@ from pathlib import Path
 
 import sympy as sp
 
-from crlb.paper import CheckResult, check_main, symbolic_row
+from crlb.paper import CheckResult, Row, check_main, symbolic_row
+from crlb.symbolic.derive import Derivation
 from crlb.symbolic.laws import A, Mtilde, R, angle_moment, derive_anchor_law, g, rho
 
 NAME = "check_symbolic_anchor_law"
@@ -37,9 +38,16 @@ CLAIM = "Theorem 2: tr(F~^-1) = (1/g) sum 1/(lambda_i + rho M~/2), rho = pi R^2"
 
 def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
     """Run the check (always fast; ``quick`` is accepted for the common interface)."""
-    result = CheckResult(NAME, CLAIM)
-    rows = result.rows
     d = derive_anchor_law(n_agents=2, n_new=2)
+    result = CheckResult(NAME, CLAIM, _appendix_rows(d) + _rho_rows(d) + _trace_rows(d))
+    if out is not None:
+        result.artifacts += d.write(out, NAME)
+    return result.finish()  # prints the table; the derivation holds the files
+
+
+def _appendix_rows(d: Derivation) -> list[Row]:
+    """Appendix A: the angle moments, the increment of F_G and its expectation."""
+    rows: list[Row] = []
     for (a, b), name, paper in (
         ((2, 0), "E[cos^2 phi] = 1/2", sp.Rational(1, 2)),
         ((0, 2), "E[sin^2 phi] = 1/2", sp.Rational(1, 2)),
@@ -67,6 +75,12 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             d.values["E[increment]"],
         )
     )
+    return rows
+
+
+def _rho_rows(d: Derivation) -> list[Row]:
+    """rho as Theorem 2 prints it and as Appendix A derives it; the scale g of F."""
+    rows: list[Row] = []
     at = {R: 1, A: 4, Mtilde: 10, g: 2}
     frac = d.values["neighbour fraction"]
     rows.append(
@@ -97,6 +111,12 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             ),
         )
     )
+    return rows
+
+
+def _trace_rows(d: Derivation) -> list[Row]:
+    """Theorem 2's trace, the proof sketch's scale, and the large-M~ (Jensen gap) limit."""
+    rows: list[Row] = []
     c = rho * Mtilde / 2
     a, b, e = sp.symbols("a b e", real=True)
     S = sp.Matrix([[a, b], [b, e]])
@@ -138,9 +158,7 @@ def main(quick: bool = False, out: str | Path | None = None) -> CheckResult:
             ),
         )
     )
-    if out is not None:
-        result.artifacts += d.write(out, NAME)
-    return result.finish()  # prints the table; the derivation holds the files
+    return rows
 
 
 if __name__ == "__main__":  # pragma: no cover
