@@ -121,6 +121,8 @@ def run_sweep(
         arrays of a fixed shape. A top-level function of an importable module
         for ``workers > 1`` and Dask. If it has an attribute
         ``sweep_parameters`` (the names it accepts), other grid names raise.
+        Stores and results record its :func:`~crlb.sweep.task` name, else
+        its ``module:qualname``.
     grid : dict or list of dict
         ``{name: [values]}`` (the Cartesian product, one dimension per name)
         or ``[{name: value}, ...]`` (explicit points along a ``point``
