@@ -48,6 +48,7 @@ from crlb.symbolic.noise import alpha_derivative_limit, numeric_integrands, sigm
 SIGMA = 1.0
 TAUS = (1.0, 3.0, 5.0)
 ENDS = (0.01, 0.99)  # "lower" and "higher" alpha
+READINGS = (ENDS[0], 0.5, ENDS[1])  # low, mid-range and high alpha of the readings
 SHARP = 2.0  # "varies sharply": g'' more than twice its mid-range value (stated reading)
 FD_H = 1e-4  # central-difference step in alpha
 
@@ -204,7 +205,7 @@ def _end_rows(t: float, quick: bool) -> tuple[list[Row], float]:
 def _curvature_rows(t: float) -> list[Row]:
     """The curvature reading: g'' near the ends against g''(0.5)."""
     rows: list[Row] = []
-    pts = np.array([ENDS[0], 0.5, ENDS[1]])
+    pts = np.array(READINGS)
     _, dgp = dg_curve(pts + FD_H, t)
     _, dgm = dg_curve(pts - FD_H, t)
     g2 = (dgp - dgm) / (2 * FD_H)
@@ -228,7 +229,7 @@ def _curvature_rows(t: float) -> list[Row]:
 def _sensitivity_rows(t: float, end1: float) -> list[Row]:
     """The sensitivity reading: g'/g near the ends against mid-range."""
     rows: list[Row] = []
-    pts = np.array([ENDS[0], 0.5, ENDS[1]])
+    pts = np.array(READINGS)
     g3, dg3 = dg_curve(pts, t)
     sens = dg3 / g3
     _, dg_tail = dg_curve(np.array([1.0 - 1e-6, 1.0 - 1e-12]), t)
