@@ -53,6 +53,7 @@ from crlb._lib.frozen import freeze_arrays, readonly
 from crlb._lib.jsonio import json_ready
 from crlb.mobile import MobileBounds
 from crlb.plotting import plot_run, save_figure
+from crlb.sweep import task as sweep_task
 
 from ._bounds import SPLIT_KEYS, bounds_and_split
 from ._config import _SWEEP_PARAMETERS, RunConfig, as_config, config_from_params
@@ -468,6 +469,7 @@ _STEP_OUTPUTS = (
 )
 
 
+@sweep_task("crlb.simulate:section6_task")
 def section6_task(params: Mapping[str, Any], rng: np.random.Generator) -> dict[str, Any]:
     """One replicate of a Section VI experiment, for :func:`crlb.sweep.run_sweep`.
 
