@@ -1,12 +1,23 @@
 """Exceptions raised by crlb.
 
 Every error names what was wrong and where (the node, edge, parameter or
-file line), so a user can fix the input without reading the source.
+file line), so a user can fix the input without reading the source. The same
+facts are attributes of the exception, so a caller never parses the message:
+
+>>> import crlb
+>>> try:
+...     crlb.random_network(4, 3, radius=1.0, size=1.0, dim=4)
+... except crlb.InvalidParameterError as exc:
+...     print(exc.param, "|", exc)
+dim | dim must be 2 or 3, got 4
+
+Fields that do not apply are None (:attr:`CrlbError.fields` lists them all).
 """
 
 from __future__ import annotations
 
 from collections.abc import Hashable, Mapping, Sequence
+from os import PathLike
 from typing import Any
 
 __all__ = [
@@ -22,9 +33,91 @@ __all__ = [
     "SweepStoreWarning",
 ]
 
+FIELDS = ("param", "node", "edge", "path", "line", "column")
+
 
 class CrlbError(Exception):
-    """Base class of every error raised by crlb."""
+    """Base class of every error raised by crlb.
+
+    Parameters
+    ----------
+    *args
+        The message (as for :class:`Exception`).
+    param : str, optional
+        The parameter or settings key at fault: ``"sigma"``, ``"--size"``,
+        or a key path in a settings file, ``"veh.nlos.tau"``.
+    node : hashable, optional
+        The network node at fault (its label in the graph).
+    edge : tuple, optional
+        The network edge at fault, ``(u, v)``.
+    path : str or path-like, optional
+        The file at fault (stored as a str).
+    line, column : int, optional
+        1-based position of the problem in that file.
+
+    Attributes
+    ----------
+    param, node, edge, path, line, column
+        As given; None when not applicable.
+
+    Examples
+    --------
+    >>> exc = CrlbError("bad.json: line 3 column 7: Expecting value", path="bad.json", line=3)
+    >>> exc.path, exc.line, exc.column
+    ('bad.json', 3, None)
+    """
+
+    param: str | None
+    node: Hashable | None
+    edge: tuple | None
+    path: str | None
+    line: int | None
+    column: int | None
+
+    def __init__(
+        self,
+        *args: object,
+        param: str | None = None,
+        node: Hashable | None = None,
+        edge: tuple | None = None,
+        path: str | PathLike[str] | None = None,
+        line: int | None = None,
+        column: int | None = None,
+    ) -> None:
+        super().__init__(*args)
+        self.param = param
+        self.node = node
+        self.edge = edge
+        self.path = None if path is None else str(path)
+        self.line = line
+        self.column = column
+
+    @property
+    def fields(self) -> dict[str, Any]:
+        """The structured fields as a dict, ``{"param": ..., ..., "column": ...}``.
+
+        Handy to re-raise with more context and the same fields:
+        ``InvalidParameterError(f"{where}: {exc}", **{**exc.fields, "path": where})``.
+
+        Examples
+        --------
+        >>> CrlbError("x", node="car").fields["node"]
+        'car'
+        """
+        return {name: getattr(self, name) for name in FIELDS}
+
+    def __reduce__(self):
+        # Exception pickles as cls(*args): subclasses whose constructor takes
+        # other arguments (NotLocalizableError, LawNotApplicableError, ...) would
+        # not survive a trip to a worker process and back.
+        return _restore, (type(self), self.args, self.__dict__)
+
+
+def _restore(cls: type[CrlbError], args: tuple, state: dict) -> CrlbError:
+    exc = cls.__new__(cls)
+    exc.args = args
+    exc.__dict__.update(state)
+    return exc
 
 
 class InvalidParameterError(CrlbError, ValueError):
@@ -72,14 +165,14 @@ class NotLocalizableError(CrlbError):
         measurements (their bound is infinite).
     """
 
-    def __init__(self, agents: Sequence[Hashable], detail: str = "") -> None:
+    def __init__(self, agents: Sequence[Hashable], detail: str = "", **fields: Any) -> None:
         self.agents = tuple(agents)
         shown = ", ".join(repr(a) for a in self.agents[:20])
         more = f" and {len(self.agents) - 20} more" if len(self.agents) > 20 else ""
         msg = f"{len(self.agents)} agent(s) cannot be localized (infinite CRLB): {shown}{more}"
         if detail:
             msg += f"; {detail}"
-        super().__init__(msg)
+        super().__init__(msg, **fields)
 
 
 class LawNotApplicableError(CrlbError):
@@ -93,10 +186,10 @@ class LawNotApplicableError(CrlbError):
         The numbers that violate it.
     """
 
-    def __init__(self, message: str, *, condition: str, values: dict) -> None:
+    def __init__(self, message: str, *, condition: str, values: dict, **fields: Any) -> None:
         self.condition = condition
         self.values = dict(values)
-        super().__init__(message)
+        super().__init__(message, **fields)
 
 
 class SweepError(CrlbError):
@@ -120,8 +213,9 @@ class SweepError(CrlbError):
         params: Mapping[str, Any] | None = None,
         replicate: int | None = None,
         seed: Any = None,
+        **fields: Any,
     ) -> None:
-        super().__init__(msg)
+        super().__init__(msg, **fields)
         self.params = params
         self.replicate = replicate
         self.seed = seed
@@ -133,16 +227,26 @@ class AlmanacFormatError(InvalidParameterError):
     Attributes
     ----------
     source : str
-        The file name, or ``"<text>"`` when the almanac was given as a string.
+        The file name, or ``"<text>"`` when the almanac was given as a string
+        (the same as :attr:`path`).
     line : int or None
         The 1-based line number of the problem (``None`` for an empty file).
+
+    Examples
+    --------
+    >>> exc = AlmanacFormatError("week.alm", 4, "Eccentricity: not a number")
+    >>> str(exc), exc.path, exc.line
+    ('week.alm, line 4: Eccentricity: not a number', 'week.alm', 4)
     """
 
-    def __init__(self, source: str, line: int | None, message: str) -> None:
-        self.source = source
-        self.line = line
+    def __init__(self, source: str, line: int | None, message: str, **fields: Any) -> None:
         where = f"{source}, line {line}" if line is not None else source
-        super().__init__(f"{where}: {message}")
+        super().__init__(f"{where}: {message}", path=source, line=line, **fields)
+
+    @property
+    def source(self) -> str:
+        """The file name, or ``"<text>"`` (an alias of :attr:`path`)."""
+        return self.path
 
 
 class SweepStoreWarning(UserWarning):

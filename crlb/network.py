@@ -61,6 +61,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from crlb._lib.jsonio import read_json as _read_json
 from crlb._lib.validate import integer, positive
 
 from .errors import InvalidNetworkError, InvalidParameterError
@@ -149,7 +150,9 @@ def _positions(G: nx.Graph, nodes: list, anchor_mask: NDArray[np.bool_]):
         bad = np.flatnonzero(~np.isfinite(P).all(axis=1))
         if bad.size:
             raise InvalidNetworkError(
-                f"node {nodes[bad[0]]!r}: 'pos' is not finite: {raw[bad[0]]!r}"
+                f"node {nodes[bad[0]]!r}: 'pos' is not finite: {raw[bad[0]]!r}",
+                node=nodes[bad[0]],
+                param="pos",
             )
         return P, P.shape[1]
     arrays = [_one_position(n, p) for n, p in zip(nodes, raw)]
@@ -161,13 +164,14 @@ def _positions(G: nx.Graph, nodes: list, anchor_mask: NDArray[np.bool_]):
         agent_nodes = [n for n, a in zip(nodes, anchor_mask) if not a]
         raise InvalidNetworkError(
             f"agents must all have the same dimension: {agent_nodes[0]!r} is {dim}-D "
-            f"but {agent_nodes[bad[0]]!r} is {agent_dims[bad[0]]}-D"
+            f"but {agent_nodes[bad[0]]!r} is {agent_dims[bad[0]]}-D",
+            node=agent_nodes[bad[0]],
         )
     bad_anchor = np.flatnonzero(anchor_mask & (dims < dim))
     if bad_anchor.size:
         n = nodes[bad_anchor[0]]
         raise InvalidNetworkError(
-            f"anchor {n!r} is {dims[bad_anchor[0]]}-D but the agents are {dim}-D"
+            f"anchor {n!r} is {dims[bad_anchor[0]]}-D but the agents are {dim}-D", node=n
         )
     P = np.zeros((len(nodes), int(dims.max())))
     for i, arr in enumerate(arrays):
@@ -177,15 +181,19 @@ def _positions(G: nx.Graph, nodes: list, anchor_mask: NDArray[np.bool_]):
 
 def _one_position(n: Hashable, p) -> NDArray[np.float64]:
     if p is None:
-        raise InvalidNetworkError(f"node {n!r} has no 'pos' attribute")
+        raise InvalidNetworkError(f"node {n!r} has no 'pos' attribute", node=n, param="pos")
     try:
         arr = np.asarray(p, dtype=float).reshape(-1)
     except (TypeError, ValueError):
-        raise InvalidNetworkError(f"node {n!r}: 'pos' must be 2 or 3 numbers, got {p!r}") from None
+        raise InvalidNetworkError(
+            f"node {n!r}: 'pos' must be 2 or 3 numbers, got {p!r}", node=n, param="pos"
+        ) from None
     if arr.size not in (2, 3):
-        raise InvalidNetworkError(f"node {n!r}: 'pos' must have 2 or 3 coordinates, got {arr.size}")
+        raise InvalidNetworkError(
+            f"node {n!r}: 'pos' must have 2 or 3 coordinates, got {arr.size}", node=n, param="pos"
+        )
     if not np.all(np.isfinite(arr)):
-        raise InvalidNetworkError(f"node {n!r}: 'pos' is not finite: {p!r}")
+        raise InvalidNetworkError(f"node {n!r}: 'pos' is not finite: {p!r}", node=n, param="pos")
     return arr
 
 
@@ -198,7 +206,8 @@ def _torus_box(G: nx.Graph, emb: int) -> NDArray[np.float64] | None:
         box = np.repeat(box, emb)
     if box.size not in (emb, 2) or np.any(np.isnan(box)) or np.any(box <= 0):
         raise InvalidNetworkError(
-            f"graph attribute 'torus' must be positive side length(s), got {G.graph['torus']!r}"
+            f"graph attribute 'torus' must be positive side length(s), got {G.graph['torus']!r}",
+            param="torus",
         )
     return box
 
@@ -232,8 +241,9 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
     iu, iv, datas = _edge_arrays(G, index)
     loops = np.flatnonzero(iu == iv)
     if loops.size:
+        n = nodes[iu[loops[0]]]
         raise InvalidNetworkError(
-            f"self-loop at node {nodes[iu[loops[0]]]!r}: a node cannot measure itself"
+            f"self-loop at node {n!r}: a node cannot measure itself", node=n, edge=(n, n)
         )
 
     keep = ~(anchor_mask[iu] & anchor_mask[iv])  # anchor-anchor links carry no information
@@ -256,7 +266,9 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
         if name not in registry:
             e = labels[int(np.flatnonzero(modality_code == j)[0])]
             raise InvalidNetworkError(
-                f"edge {e!r}: unknown modality {name!r} (known: {', '.join(sorted(registry))})"
+                f"edge {e!r}: unknown modality {name!r} (known: {', '.join(sorted(registry))})",
+                edge=e,
+                param="modality",
             )
 
     diff = P[first] - P[second]
@@ -279,7 +291,8 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
         if bad.size:
             raise InvalidNetworkError(
                 f"edge {labels[bad[0]]!r}: the endpoints are at the same position, so the "
-                f"{name} measurement's direction is undefined"
+                f"{name} measurement's direction is undefined",
+                edge=labels[bad[0]],
             )
         for pname, default in model.edge_params.items():
             arr = params.setdefault(pname, np.full(len(labels), np.nan))
@@ -353,7 +366,9 @@ def _codes(values: list, what: str, labels) -> tuple[tuple, NDArray[np.intp]]:
                 hash(v)
             except TypeError:
                 raise InvalidNetworkError(
-                    f"edge {labels[i]!r}: {what} must be a string, got {v!r}"
+                    f"edge {labels[i]!r}: {what} must be a string, got {v!r}",
+                    edge=labels[i],
+                    param=what,
                 ) from None
         raise
     if len(names) <= 1:
@@ -368,10 +383,12 @@ def _edge_float(data: Mapping, name: str, default: float, label) -> float:
         x = float(value)
     except (TypeError, ValueError):
         raise InvalidNetworkError(
-            f"edge {label!r}: {name} must be a number, got {value!r}"
+            f"edge {label!r}: {name} must be a number, got {value!r}", edge=label, param=name
         ) from None
     if not math.isfinite(x):
-        raise InvalidNetworkError(f"edge {label!r}: {name} must be finite, got {value!r}")
+        raise InvalidNetworkError(
+            f"edge {label!r}: {name} must be finite, got {value!r}", edge=label, param=name
+        )
     return x
 
 
@@ -419,7 +436,7 @@ def random_network(
     n_agents = integer("n_agents", n_agents, minimum=1)
     n_anchors = integer("n_anchors", n_anchors, minimum=0)
     if dim not in (2, 3):
-        raise InvalidParameterError(f"dim must be 2 or 3, got {dim!r}")
+        raise InvalidParameterError(f"dim must be 2 or 3, got {dim!r}", param="dim")
     for name, value in (("radius", radius), ("size", size)):
         positive(name, value, unit="m")
     gen = np.random.default_rng(rng)
@@ -467,29 +484,34 @@ def read_network(path: str | Path) -> nx.Graph:
 
 
 def read_json(path: str | Path):
-    """Parse a JSON file; errors name the file, line and column (or why it cannot be read)."""
-    path = Path(path)
-    try:
-        return json.loads(path.read_text())
-    except OSError as exc:
-        raise InvalidNetworkError(f"cannot read {path}: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise InvalidNetworkError(
-            f"{path}: line {exc.lineno} column {exc.colno}: {exc.msg}"
-        ) from None
+    """Parse a JSON file; errors name the file, line and column (or why it cannot be read).
+
+    Raises
+    ------
+    InvalidNetworkError
+        With ``path`` (and ``line`` and ``column`` for invalid JSON) set.
+    """
+    return _read_json(path, error=InvalidNetworkError)
 
 
 def network_from_data(data: Mapping, source: str = "<data>") -> nx.Graph:
     """Build a graph from a node-link mapping; ``pos`` lists become tuples."""
+    path = None if source == "<data>" else source
     if not isinstance(data, Mapping) or "nodes" not in data:
-        raise InvalidNetworkError(f"{source}: not a networkx node-link document (no 'nodes' key)")
+        raise InvalidNetworkError(
+            f"{source}: not a networkx node-link document (no 'nodes' key)", path=path
+        )
     edges_key = "edges" if "edges" in data else "links"
     if edges_key not in data:
-        raise InvalidNetworkError(f"{source}: node-link document has neither 'edges' nor 'links'")
+        raise InvalidNetworkError(
+            f"{source}: node-link document has neither 'edges' nor 'links'", path=path
+        )
     try:
         G = nx.node_link_graph(data, edges=edges_key)
     except (KeyError, TypeError, nx.NetworkXError) as exc:
-        raise InvalidNetworkError(f"{source}: malformed node-link document: {exc!r}") from None
+        raise InvalidNetworkError(
+            f"{source}: malformed node-link document: {exc!r}", path=path
+        ) from None
     for _, d in G.nodes(data=True):
         if isinstance(d.get("pos"), list):
             d["pos"] = tuple(d["pos"])

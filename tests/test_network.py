@@ -196,3 +196,80 @@ def test_ring_road_wraps_in_plane_links_only():
 def test_missing_file_is_a_clear_error(tmp_path):
     with pytest.raises(InvalidNetworkError, match=r"cannot read .*nope\.json"):
         read_network(tmp_path / "nope.json")
+
+
+def _set_fields(exc) -> dict:
+    return {k: v for k, v in exc.fields.items() if v is not None}
+
+
+@pytest.mark.parametrize(
+    "mutate, fields",
+    [
+        (lambda G: G.nodes[1].pop("pos"), {"node": 1, "param": "pos"}),
+        (lambda G: G.nodes[1].update(pos=(np.nan, 0.0)), {"node": 1, "param": "pos"}),
+        (lambda G: G.nodes[1].update(pos=(0.0, np.inf, 0.0)), {"node": 1, "param": "pos"}),
+        (lambda G: G.nodes[1].update(pos=(1.0,)), {"node": 1, "param": "pos"}),
+        (lambda G: G.nodes[1].update(pos="xy"), {"node": 1, "param": "pos"}),
+        (lambda G: G.nodes[2].update(pos=(1.0, 2.0, 3.0)), {"node": 2}),
+        (lambda G: G.add_edge(1, 1), {"node": 1, "edge": (1, 1)}),
+        (lambda G: G.nodes[2].update(pos=(3.0, 4.0)), {"edge": (1, 2)}),
+        (lambda G: G.edges[1, 2].update(modality="lidar"), {"edge": (1, 2), "param": "modality"}),
+        (
+            lambda G: G.edges[1, 2].update(link_class=["x"]),
+            {"edge": (1, 2), "param": "link_class"},
+        ),
+        (
+            lambda G: G.edges[1, 2].update(modality="rss", path_loss_exponent="big"),
+            {"edge": (1, 2), "param": "path_loss_exponent"},
+        ),
+        (
+            lambda G: G.edges[1, 2].update(modality="rss", path_loss_exponent=np.inf),
+            {"edge": (1, 2), "param": "path_loss_exponent"},
+        ),
+        (lambda G: G.graph.update(torus=-1.0), {"param": "torus"}),
+    ],
+)
+def test_bad_networks_carry_the_culprit_as_fields(mutate, fields):
+    G = small()
+    mutate(G)
+    with pytest.raises(InvalidNetworkError) as exc:
+        extract_links(G)
+    assert _set_fields(exc.value) == fields
+
+
+def test_the_node_field_is_the_label_in_the_graph():
+    G = nx.Graph()
+    G.add_node("a", pos=(0.0, 0.0), anchor=True)
+    G.add_node("car")
+    G.add_edge("a", "car")
+    with pytest.raises(InvalidNetworkError, match="node 'car' has no 'pos'") as exc:
+        extract_links(G)
+    assert exc.value.node == "car"
+    H = nx.Graph()
+    H.add_node("a", pos=(0.0, 0.0), anchor=True)
+    H.add_node(0, pos=(1.0, 2.0, 3.0))
+    with pytest.raises(InvalidNetworkError) as exc:
+        extract_links(H)
+    assert exc.value.node == "a"
+
+
+def test_read_network_errors_carry_path_line_and_column(tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"nodes": [\n  {"id": 1,}\n]}')
+    with pytest.raises(InvalidNetworkError, match=r"line 2 column 12") as exc:
+        read_network(bad)
+    assert _set_fields(exc.value) == {"path": str(bad), "line": 2, "column": 12}
+    other = tmp_path / "other.json"
+    other.write_text('{"a": 1}')
+    with pytest.raises(InvalidNetworkError) as exc:
+        read_network(other)
+    assert _set_fields(exc.value) == {"path": str(other)}
+    with pytest.raises(InvalidNetworkError) as exc:
+        read_network(tmp_path / "nope.json")
+    assert _set_fields(exc.value) == {"path": str(tmp_path / "nope.json")}
+
+
+def test_random_network_dim_error_names_the_parameter():
+    with pytest.raises(InvalidParameterError, match="dim must be 2 or 3") as exc:
+        random_network(5, 2, radius=1.0, size=2.0, dim=4)
+    assert exc.value.param == "dim"

@@ -25,6 +25,17 @@ Traceback (most recent call last):
 ...
 crlb.errors.InvalidParameterError: rtol must be in [0, 1), got 1.0
 
+The error's :attr:`~crlb.errors.CrlbError.param` is the parameter's name:
+``name`` itself, or its last part when ``name`` reads ``"Owner: parameter"``
+(``"Gaussian: sigma"`` gives ``param="sigma"``), so a caller that knows where
+the value came from can name the key without reading the message:
+
+>>> try:
+...     real("Gaussian: sigma", -1.0, minimum=0.0)
+... except InvalidParameterError as exc:
+...     print(exc.param)
+sigma
+
 A number is any :class:`numbers.Real` (Python and numpy ints and floats)
 except a boolean: ``True`` is an int to Python, but never a radius. Strings
 are not numbers either, even when :func:`float` would parse them.
@@ -48,6 +59,11 @@ def _unit(unit: str) -> str:
     return f" [{unit}]" if unit else ""
 
 
+def _error(name: str, message: str) -> InvalidParameterError:
+    """The error for parameter ``name``; its ``param`` drops an ``"Owner: "`` prefix."""
+    return InvalidParameterError(message, param=name.rpartition(": ")[2])
+
+
 def is_real(value: Any) -> bool:
     """Whether ``value`` is a real number to crlb: a :class:`numbers.Real` but not a bool.
 
@@ -62,7 +78,7 @@ def is_real(value: Any) -> bool:
 def _number(name: str, value: Any, unit: str) -> float:
     """``value`` as a float if it is a real number (not a bool), else raise."""
     if not is_real(value):
-        raise InvalidParameterError(f"{name} must be a real number{_unit(unit)}, got {value!r}")
+        raise _error(name, f"{name} must be a real number{_unit(unit)}, got {value!r}")
     return float(value)
 
 
@@ -116,13 +132,13 @@ def real(
     u = _unit(unit)
     if math.isnan(x) or (math.isinf(x) and not allow_inf):
         if not allow_inf:
-            raise InvalidParameterError(f"{name} must be finite{u}, got {value!r}")
+            raise _error(name, f"{name} must be finite{u}, got {value!r}")
         if minimum is None:
-            raise InvalidParameterError(f"{name} must not be NaN{u}, got {value!r}")
+            raise _error(name, f"{name} must not be NaN{u}, got {value!r}")
     if minimum is not None and not (x > minimum if strict else x >= minimum):
         rel = ">" if strict else ">="
         inf = " (inf allowed)" if allow_inf else ""
-        raise InvalidParameterError(f"{name} must be {rel} {minimum:g}{inf}{u}, got {value!r}")
+        raise _error(name, f"{name} must be {rel} {minimum:g}{inf}{u}, got {value!r}")
     return x
 
 
@@ -153,7 +169,7 @@ def positive(name: str, value: Any, *, unit: str = "", allow_inf: bool = False) 
     x = _number(name, value, unit)
     if not x > 0 or (math.isinf(x) and not allow_inf):  # `not x > 0` also catches NaN
         what = "a positive number (inf allowed)" if allow_inf else "a positive finite number"
-        raise InvalidParameterError(f"{name} must be {what}{_unit(unit)}, got {value!r}")
+        raise _error(name, f"{name} must be {what}{_unit(unit)}, got {value!r}")
     return x
 
 
@@ -179,7 +195,7 @@ def integer(name: str, value: Any, *, minimum: int | None = None) -> int:
     ok = isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
     if not ok or (minimum is not None and value < minimum):
         at_least = "" if minimum is None else f" >= {minimum}"
-        raise InvalidParameterError(f"{name} must be an integer{at_least}, got {value!r}")
+        raise _error(name, f"{name} must be an integer{at_least}, got {value!r}")
     return int(value)
 
 
@@ -219,7 +235,7 @@ def fraction(name: str, value: Any, *, interval: str = "[0, 1]") -> float:
     low_ok = x >= 0.0 if interval[0] == "[" else x > 0.0
     high_ok = x <= 1.0 if interval[-1] == "]" else x < 1.0
     if not (low_ok and high_ok):
-        raise InvalidParameterError(f"{name} must be in {interval}, got {value!r}")
+        raise _error(name, f"{name} must be in {interval}, got {value!r}")
     return x
 
 
@@ -250,14 +266,14 @@ def positions_2d(name: str, value: Any) -> NDArray[np.float64]:
     try:
         P = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidParameterError(f"{name} must be an (n, 2) array of positions [m]") from None
+        raise _error(name, f"{name} must be an (n, 2) array of positions [m]") from None
     if P.size == 0:
         return np.zeros((0, 2))
     if P.ndim != 2 or P.shape[1] != 2:
-        raise InvalidParameterError(
-            f"{name} must be an (n, 2) array of 2-D positions [m], got shape {P.shape}"
+        raise _error(
+            name, f"{name} must be an (n, 2) array of 2-D positions [m], got shape {P.shape}"
         )
     bad = np.flatnonzero(~np.isfinite(P).all(axis=1))
     if bad.size:
-        raise InvalidParameterError(f"{name}[{bad[0]}] is not finite: {P[bad[0]].tolist()}")
+        raise _error(name, f"{name}[{bad[0]}] is not finite: {P[bad[0]].tolist()}")
     return P

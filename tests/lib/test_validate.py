@@ -194,3 +194,39 @@ def test_positions_2d_returns_float_rows():
 def test_positions_2d_errors_name_the_parameter_and_the_row(value, pattern):
     with pytest.raises(InvalidParameterError, match=pattern):
         positions_2d("anchors", value)
+
+
+# ---------------------------------------------------------------------------- fields
+
+
+@pytest.mark.parametrize(
+    "check",
+    [
+        lambda: real("sigma", "x"),
+        lambda: real("sigma", math.nan),
+        lambda: real("sigma", math.inf),
+        lambda: real("sigma", -math.nan, allow_inf=True),
+        lambda: real("sigma", 0.0, minimum=0.0),
+        lambda: positive("sigma", -1.0),
+        lambda: integer("sigma", 1.5),
+        lambda: fraction("sigma", 2.0),
+        lambda: positions_2d("sigma", [[1.0, 2.0, 3.0]]),
+        lambda: positions_2d("sigma", [["a", "b"]]),
+        lambda: positions_2d("sigma", [[math.inf, 0.0]]),
+    ],
+)
+def test_every_check_sets_param_to_the_name(check):
+    with pytest.raises(InvalidParameterError) as e:
+        check()
+    assert e.value.param == "sigma"
+    assert (e.value.node, e.value.edge, e.value.path, e.value.line) == (None,) * 4
+
+
+@pytest.mark.parametrize(
+    "name, param",
+    [("Gaussian: sigma", "sigma"), ("Mixture: weights[1]", "weights[1]"), ("--size", "--size")],
+)
+def test_param_drops_the_owner_prefix_but_the_message_keeps_it(name, param):
+    with pytest.raises(InvalidParameterError, match=f"^{re.escape(name)} must be > 0") as e:
+        real(name, -1.0, minimum=0.0)
+    assert e.value.param == param
