@@ -19,7 +19,8 @@ A noise *file* maps link classes to specifications (TOML or JSON)::
     type = "gaussian"
     sigma = 10.0
 
-Errors name the key path (``veh.nlos.tau``) and, for files, the file.
+Errors name the key path (``veh.nlos.tau``) and, for files, the file, in the message and
+as the fields ``exc.param`` and ``exc.path`` (see :class:`crlb.errors.CrlbError`).
 
 The location is ``loc`` in every type, as in the models. Files written before
 the rename may give a Gaussian's location as ``mean``: it is still read, with a
@@ -64,7 +65,8 @@ def noise_from_spec(spec: Mapping, where: str = "noise") -> NoiseModel:
         ``los_nlos``, ``mixture``) and that type's parameters, in measurement
         units; ``los_nlos`` and ``mixture`` nest further specifications.
     where : str, default "noise"
-        The key path of ``spec`` in the caller's data, used in error messages.
+        The key path of ``spec`` in the caller's data, used in error messages
+        and in ``exc.param``.
 
     Returns
     -------
@@ -76,7 +78,8 @@ def noise_from_spec(spec: Mapping, where: str = "noise") -> NoiseModel:
     InvalidParameterError
         For a missing or unknown type or key, both ``loc`` and its deprecated
         name ``mean``, or a parameter outside its domain; the message starts
-        with the key path (``noise.nlos.tau``).
+        with the key path (``noise.nlos.tau``), and ``exc.param`` holds the
+        key path of the value at fault.
 
     Examples
     --------
@@ -87,23 +90,48 @@ def noise_from_spec(spec: Mapping, where: str = "noise") -> NoiseModel:
     Traceback (most recent call last):
     ...
     crlb.errors.InvalidParameterError: veh: ExGaussian: tau must be > 0, got 0.0 ...
+    >>> try:
+    ...     noise_from_spec({"type": "los_nlos", "alpha": 0.5, "los": {"type": "gaussian",
+    ...                      "sigma": 1.0}, "nlos": {"type": "exgaussian", "sigma": -1.0,
+    ...                      "tau": 5.0}}, "veh")
+    ... except InvalidParameterError as exc:
+    ...     print(exc.param)
+    veh.nlos.sigma
     """
+    return _from_spec(spec, where, None)
+
+
+def _from_spec(spec: Mapping, key: str, path: str | None) -> NoiseModel:
+    """The model of ``spec``, found at ``key`` (a key path) in the file ``path`` (or None)."""
+    where = f"{path}: {key}" if path else key
+
+    def error(message: str, param: str = key) -> InvalidParameterError:
+        return InvalidParameterError(message, param=param, path=path)
+
     if not isinstance(spec, Mapping):
-        raise InvalidParameterError(f"{where}: expected a table with a 'type' key, got {spec!r}")
+        raise error(f"{where}: expected a table with a 'type' key, got {spec!r}")
     kind = spec.get("type")
     if kind not in _KEYS:
-        raise InvalidParameterError(
-            f"{where}.type: unknown noise type {kind!r} (known: {', '.join(sorted(_KEYS))})"
+        raise error(
+            f"{where}.type: unknown noise type {kind!r} (known: {', '.join(sorted(_KEYS))})",
+            f"{key}.type",
         )
-    spec = _renamed_keys(spec, kind, where)
+    if kind == "gaussian" and "mean" in spec:
+        spec = _renamed_keys(spec, where, error)
     required, optional = _KEYS[kind]
     keys = set(spec) - {"type"}
     if missing := required - keys:
-        raise InvalidParameterError(f"{where}: {kind} needs key(s) {', '.join(sorted(missing))}")
+        raise error(f"{where}: {kind} needs key(s) {', '.join(sorted(missing))}")
     if unknown := keys - required - optional:
-        raise InvalidParameterError(
-            f"{where}: unknown key(s) {', '.join(sorted(unknown))} for {kind}"
-        )
+        raise error(f"{where}: unknown key(s) {', '.join(sorted(unknown))} for {kind}")
+    parts: list[NoiseModel] = []  # the nested models, built first: their errors name themselves
+    if kind == "los_nlos":
+        parts = [_from_spec(spec[k], f"{key}.{k}", path) for k in ("los", "nlos")]
+    elif kind == "mixture":
+        comps = spec["components"]
+        if not isinstance(comps, list):
+            raise error(f"{where}.components: expected a list, got {comps!r}", f"{key}.components")
+        parts = [_from_spec(c, f"{key}.components[{i}]", path) for i, c in enumerate(comps)]
     try:
         if kind == "gaussian":
             return Gaussian(spec["sigma"], loc=spec.get("loc", 0.0))
@@ -112,30 +140,20 @@ def noise_from_spec(spec: Mapping, where: str = "noise") -> NoiseModel:
         if kind == "uniform":
             return Uniform(spec["low"], high=spec["high"])
         if kind == "los_nlos":
-            los = noise_from_spec(spec["los"], f"{where}.los")
-            nlos = noise_from_spec(spec["nlos"], f"{where}.nlos")
-            return los_nlos(spec["alpha"], los, nlos)
-        comps = spec["components"]
-        if not isinstance(comps, list):
-            raise InvalidParameterError(f"{where}.components: expected a list, got {comps!r}")
-        models = [noise_from_spec(c, f"{where}.components[{i}]") for i, c in enumerate(comps)]
-        return Mixture(models, weights=spec["weights"])
-    except InvalidParameterError as exc:
-        if str(exc).startswith(where):
-            raise
-        raise InvalidParameterError(f"{where}: {exc}") from None
+            return los_nlos(spec["alpha"], *parts)
+        return Mixture(parts, weights=spec["weights"])
+    except InvalidParameterError as exc:  # the constructor names its own parameter
+        raise error(f"{where}: {exc}", f"{key}.{exc.param}" if exc.param else key) from None
 
 
-def _renamed_keys(spec: Mapping, kind: str, where: str) -> Mapping:
-    """``spec`` with the deprecated Gaussian key ``mean`` read as ``loc``."""
-    if kind != "gaussian" or "mean" not in spec:
-        return spec
+def _renamed_keys(spec: Mapping, where: str, error) -> Mapping:
+    """A Gaussian ``spec`` with its deprecated key ``mean`` read as ``loc``."""
     if "loc" in spec:
-        raise InvalidParameterError(f"{where}: give loc (mean is its deprecated name), not both")
+        raise error(f"{where}: give loc (mean is its deprecated name), not both")
     warnings.warn(
         f"{where}.mean: the key 'mean' of a gaussian is deprecated, write 'loc'",
         FutureWarning,
-        stacklevel=3,
+        stacklevel=4,
     )
     renamed = {k: v for k, v in spec.items() if k != "mean"}
     renamed["loc"] = spec["mean"]
@@ -159,10 +177,12 @@ def load_noise_file(path: str | Path) -> dict[str, NoiseModel]:
     Raises
     ------
     CrlbError
-        If the file cannot be read.
+        If the file cannot be read (``exc.path`` set).
     InvalidParameterError
-        If it is not valid TOML/JSON, holds no link class, or a specification is
-        invalid; the message names the file and the key path.
+        If it is not valid TOML/JSON (``exc.path``, and ``exc.line`` and
+        ``exc.column`` for JSON), holds no link class, or a specification is
+        invalid; the message names the file and the key path, and so do
+        ``exc.path`` and ``exc.param`` (``"veh.nlos.tau"``).
 
     Examples
     --------
@@ -177,13 +197,23 @@ def load_noise_file(path: str | Path) -> dict[str, NoiseModel]:
     try:
         text = path.read_text()
     except OSError as exc:
-        raise CrlbError(f"cannot read noise file {path}: {exc.strerror}") from None
+        raise CrlbError(f"cannot read noise file {path}: {exc.strerror}", path=str(path)) from None
     try:
         data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
     except json.JSONDecodeError as exc:
-        raise InvalidParameterError(f"{path}: line {exc.lineno}: {exc.msg}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InvalidParameterError(f"{path}: {exc}") from None
+        raise InvalidParameterError(
+            f"{path}: line {exc.lineno}: {exc.msg}",
+            path=str(path),
+            line=exc.lineno,
+            column=exc.colno,
+        ) from None
+    except tomllib.TOMLDecodeError as exc:  # the line and column are fields from Python 3.14 on
+        raise InvalidParameterError(
+            f"{path}: {exc}",
+            path=str(path),
+            line=getattr(exc, "lineno", None),
+            column=getattr(exc, "colno", None),
+        ) from None
     if not isinstance(data, Mapping) or not data:
-        raise InvalidParameterError(f"{path}: expected a table of link classes")
-    return {str(cls): noise_from_spec(spec, f"{path}: {cls}") for cls, spec in data.items()}
+        raise InvalidParameterError(f"{path}: expected a table of link classes", path=str(path))
+    return {str(cls): _from_spec(spec, str(cls), str(path)) for cls, spec in data.items()}

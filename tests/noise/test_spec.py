@@ -1,11 +1,103 @@
-"""Tests of the location key of noise specifications: ``loc``, and ``mean`` deprecated."""
+"""crlb.noise._spec: noise models from mappings and files.
+
+The location key is ``loc`` (``mean`` deprecated); errors name the key path and
+the file in the message and as fields.
+"""
 
 from __future__ import annotations
 
 import pytest
 
-from crlb.errors import InvalidParameterError
+from crlb.errors import CrlbError, InvalidParameterError
 from crlb.noise import ExGaussian, Gaussian, Mixture, Uniform, load_noise_file, noise_from_spec
+
+G1 = {"type": "gaussian", "sigma": 1.0}
+EXG = {"type": "exgaussian", "sigma": 1.0, "tau": 5.0}
+
+
+def test_specs_build_the_models():
+    assert noise_from_spec(G1) == Gaussian(1.0)
+    assert noise_from_spec(EXG) == ExGaussian(1.0, tau=5.0)
+    m = noise_from_spec({"type": "los_nlos", "alpha": 0.3, "los": G1, "nlos": EXG})
+    assert isinstance(m, Mixture) and m.weights == pytest.approx((0.3, 0.7), abs=0.0)
+    m = noise_from_spec({"type": "mixture", "weights": [0.5, 0.5], "components": [G1, EXG]})
+    assert isinstance(m, Mixture) and len(m.components) == 2
+
+
+@pytest.mark.parametrize(
+    "spec, message, param",
+    [
+        ([1], "noise: expected a table", "noise"),
+        ({"type": "gauss"}, "noise.type: unknown noise type 'gauss'", "noise.type"),
+        ({"type": "gaussian"}, r"noise: gaussian needs key\(s\) sigma", "noise"),
+        ({**G1, "x": 1}, r"noise: unknown key\(s\) x for gaussian", "noise"),
+        ({**G1, "sigma": -1.0}, "noise: Gaussian: sigma must be > 0", "noise.sigma"),
+        ({**EXG, "loc": "a"}, "noise: ExGaussian: loc must be a real number", "noise.loc"),
+        (
+            {"type": "los_nlos", "alpha": 2.0, "los": G1, "nlos": EXG},
+            r"noise: los_nlos: alpha must be in \[0, 1\]",
+            "noise.alpha",
+        ),
+        (
+            {"type": "los_nlos", "alpha": 0.5, "los": G1, "nlos": {**EXG, "sigma": 0.0}},
+            "noise.nlos: ExGaussian: sigma must be > 0",
+            "noise.nlos.sigma",
+        ),
+        (
+            {"type": "mixture", "weights": [0.5, 0.5], "components": [G1, {"type": "x"}]},
+            r"noise.components\[1\].type: unknown noise type 'x'",
+            "noise.components[1].type",
+        ),
+        (
+            {"type": "mixture", "weights": [0.5, 0.5], "components": G1},
+            "noise.components: expected a list",
+            "noise.components",
+        ),
+        (
+            {"type": "mixture", "weights": [1.5, -0.5], "components": [G1, G1]},
+            r"noise: Mixture: weights\[0\] must be in \[0, 1\]",
+            "noise.weights[0]",
+        ),
+    ],
+)
+def test_spec_errors_name_the_key_path_in_message_and_param(spec, message, param):
+    with pytest.raises(InvalidParameterError, match=f"^{message}") as e:
+        noise_from_spec(spec)
+    assert e.value.param == param and e.value.path is None
+
+
+def test_a_file_error_names_the_file_and_the_key_path(tmp_path):
+    f = tmp_path / "noise.toml"
+    f.write_text(
+        '[veh]\ntype = "los_nlos"\nalpha = 0.5\nlos = { type = "gaussian", sigma = 1.0 }\n'
+        'nlos = { type = "exgaussian", sigma = -1.0, tau = 5.0 }\n'
+    )
+    with pytest.raises(InvalidParameterError, match=r"noise\.toml: veh\.nlos: ExGaussian: sig"):
+        load_noise_file(f)
+    with pytest.raises(InvalidParameterError) as e:
+        load_noise_file(f)
+    assert (e.value.param, e.value.path) == ("veh.nlos.sigma", str(f))
+
+
+def test_file_syntax_errors_carry_path_line_and_column(tmp_path):
+    f = tmp_path / "noise.json"
+    f.write_text('{"veh":\n  {"type": }}')
+    with pytest.raises(InvalidParameterError, match=r"noise\.json: line 2: Expecting value") as e:
+        load_noise_file(f)
+    assert (e.value.path, e.value.line, e.value.column) == (str(f), 2, 12)
+    t = tmp_path / "noise.toml"
+    t.write_text("a = = 1\n")
+    with pytest.raises(InvalidParameterError, match=r"noise\.toml: ") as e:
+        load_noise_file(t)
+    assert e.value.path == str(t)
+    with pytest.raises(CrlbError, match="cannot read noise file") as e:
+        load_noise_file(tmp_path / "nope.toml")
+    assert e.value.path == str(tmp_path / "nope.toml")
+    empty = tmp_path / "empty.toml"
+    empty.write_text("")
+    with pytest.raises(InvalidParameterError, match="expected a table of link classes") as e:
+        load_noise_file(empty)
+    assert e.value.path == str(empty)
 
 
 def test_loc_is_the_location_key_of_every_type() -> None:
