@@ -175,7 +175,8 @@ class FilterSettings:
         if not isinstance(self.use_neighbour_covariance, bool):
             raise InvalidParameterError(
                 f"use_neighbour_covariance must be true or false, got "
-                f"{self.use_neighbour_covariance!r}"
+                f"{self.use_neighbour_covariance!r}",
+                param="use_neighbour_covariance",
             )
 
 
