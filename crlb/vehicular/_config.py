@@ -178,15 +178,16 @@ def config_from_mapping(spec: Mapping, source: str = "config") -> RunConfig:
     for key in spec:
         if key not in _TOP_KEYS:
             raise InvalidParameterError(
-                f"{source}: unknown key {key!r} (known: {', '.join(sorted(_TOP_KEYS))})"
+                f"{source}: unknown key {key!r} (known: {', '.join(sorted(_TOP_KEYS))})",
+                param=key,
             )
     try:
         kw: dict[str, Any] = {k: v for k, v in spec.items() if k not in ("scenario", "filter")}
         kw["scenario"] = _dataclass_from_mapping(Scenario, spec.get("scenario", {}), "scenario")
         kw["filter"] = _dataclass_from_mapping(FilterSettings, spec.get("filter", {}), "filter")
         return RunConfig(**kw)
-    except InvalidParameterError as exc:
-        raise InvalidParameterError(f"{source}: {exc}") from None
+    except InvalidParameterError as exc:  # the fields (the key path in exc.param) carry over
+        raise InvalidParameterError(f"{source}: {exc}", **exc.fields) from None
 
 
 def load_config(path: str | Path) -> RunConfig:
@@ -221,7 +222,9 @@ def load_config(path: str | Path) -> RunConfig:
     try:
         text = p.read_text()
     except OSError as exc:
-        raise InvalidParameterError(f"{p}: cannot read the configuration ({exc})") from None
+        raise InvalidParameterError(
+            f"{p}: cannot read the configuration ({exc})", path=str(p)
+        ) from None
     suffix = p.suffix.lower()
     try:
         if suffix == ".toml":
@@ -231,20 +234,32 @@ def load_config(path: str | Path) -> RunConfig:
                 import yaml
             except ImportError:
                 raise InvalidParameterError(
-                    f"{p}: reading YAML needs PyYAML (pip install pyyaml); use TOML instead"
+                    f"{p}: reading YAML needs PyYAML (pip install pyyaml); use TOML instead",
+                    path=str(p),
                 ) from None
             spec = yaml.safe_load(text)
         elif suffix == ".json":
             spec = json.loads(text)
         else:
             raise InvalidParameterError(
-                f"{p}: unknown configuration format {suffix!r} (use .toml, .yaml or .json)"
+                f"{p}: unknown configuration format {suffix!r} (use .toml, .yaml or .json)",
+                path=str(p),
             )
     except InvalidParameterError:
         raise
     except Exception as exc:  # the parsers' own errors carry line and column
-        raise InvalidParameterError(f"{p}: {type(exc).__name__}: {exc}") from None
-    return config_from_mapping({} if spec is None else spec, source=str(p))
+        raise InvalidParameterError(
+            f"{p}: {type(exc).__name__}: {exc}",
+            path=str(p),
+            line=getattr(exc, "lineno", None),  # JSON (and TOML from Python 3.14)
+            column=getattr(exc, "colno", None),
+        ) from None
+    try:
+        return config_from_mapping({} if spec is None else spec, source=str(p))
+    except InvalidParameterError as exc:  # name the file (an almanac it names keeps its own)
+        if exc.path is None:
+            exc.path = str(p)
+        raise
 
 
 def as_config(config: RunConfig | Mapping | str | Path | None) -> RunConfig:

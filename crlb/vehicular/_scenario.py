@@ -278,7 +278,8 @@ class Scenario:
         rho = real("los_persistence", self.los_persistence, minimum=0.0, strict=False)
         if rho >= 1.0:
             raise InvalidParameterError(
-                f"los_persistence must be in [0, 1) (1 would freeze the states), got {rho!r}"
+                f"los_persistence must be in [0, 1) (1 would freeze the states), got {rho!r}",
+                param="los_persistence",
             )
         s(self, "los_persistence", rho)
         dirs = self.lane_directions
@@ -288,18 +289,21 @@ class Scenario:
         dirs = tuple(dirs)
         if len(dirs) != self.n_lanes or any(d not in (1, -1) for d in dirs):
             raise InvalidParameterError(
-                f"lane_directions must be {self.n_lanes} values of +1 or -1, got {dirs!r}"
+                f"lane_directions must be {self.n_lanes} values of +1 or -1, got {dirs!r}",
+                param="lane_directions",
             )
         s(self, "lane_directions", tuple(int(d) for d in dirs))
         try:
             lo, hi = (float(v) for v in self.mask_deg)
         except (TypeError, ValueError):
             raise InvalidParameterError(
-                f"mask_deg must be two angles (low, high) [deg], got {self.mask_deg!r}"
+                f"mask_deg must be two angles (low, high) [deg], got {self.mask_deg!r}",
+                param="mask_deg",
             ) from None
         if not (-90.0 <= lo <= hi <= 90.0):
             raise InvalidParameterError(
-                f"mask_deg must satisfy -90 <= low <= high <= 90 [deg], got {self.mask_deg!r}"
+                f"mask_deg must satisfy -90 <= low <= high <= 90 [deg], got {self.mask_deg!r}",
+                param="mask_deg",
             )
         s(self, "mask_deg", (lo, hi))
         s(self, "tow", real("tow", self.tow, unit="s"))
@@ -310,9 +314,10 @@ class Scenario:
         try:
             s(self, "_almanacs", _resolve_constellation(self.constellation, self.week))
         except InvalidParameterError as exc:  # a malformed almanac: file and line in the message
-            msg = str(exc)
+            if exc.param == "constellation":
+                raise
             raise InvalidParameterError(
-                msg if msg.startswith("constellation") else f"constellation: {msg}"
+                f"constellation: {exc}", **{**exc.fields, "param": "constellation"}
             ) from None
 
     # ---- derived quantities ------------------------------------------------------------------
@@ -378,17 +383,19 @@ def _resolve_constellation(spec, week: int | None) -> tuple[tuple[Almanac, int],
             path = Path(item)
             if not path.is_file():
                 raise InvalidParameterError(
-                    f"constellation: {str(item)!r} is neither 'gps', 'galileo' nor an almanac file"
+                    f"constellation: {str(item)!r} is neither 'gps', 'galileo' nor an almanac file",
+                    param="constellation",
                 )
             alm = read_yuma(path)  # AlmanacFormatError names the file and line
             out.append((alm, int(alm.week[0]) if week is None else week))
         else:
             raise InvalidParameterError(
                 f"constellation entries must be 'gps', 'galileo', a YUMA file path or an "
-                f"Almanac, got {item!r}"
+                f"Almanac, got {item!r}",
+                param="constellation",
             )
     if not out:
-        raise InvalidParameterError("constellation is empty")
+        raise InvalidParameterError("constellation is empty", param="constellation")
     return tuple(out)
 
 
@@ -430,7 +437,8 @@ def _dataclass_from_mapping(cls, spec: Mapping, where: str):
     for key in spec:
         if key not in known:
             raise InvalidParameterError(
-                f"{where}.{key}: unknown key (known: {', '.join(sorted(known))})"
+                f"{where}.{key}: unknown key (known: {', '.join(sorted(known))})",
+                param=f"{where}.{key}",
             )
     kw = {}
     for key, value in spec.items():
@@ -439,11 +447,12 @@ def _dataclass_from_mapping(cls, spec: Mapping, where: str):
         kw[key] = value
     try:
         return cls(**kw)
-    except InvalidParameterError as exc:
-        msg = str(exc)
-        name = msg.split(" ", 1)[0].rstrip(":")
-        prefix = f"{where}." if name in known else f"{where}: "
-        raise InvalidParameterError(prefix + msg) from None
+    except InvalidParameterError as exc:  # exc.param names the setting at fault, if one is
+        if exc.param in known:
+            message, key = f"{where}.{exc}", f"{where}.{exc.param}"
+        else:
+            message, key = f"{where}: {exc}", where
+        raise InvalidParameterError(message, **{**exc.fields, "param": key}) from None
 
 
 # ---------------------------------------------------------------------------------------------
