@@ -1,5 +1,8 @@
+"""``python -m crlb``: the ``crlb`` command line."""
+
 import sys
 
 from crlb.cli import main
 
-sys.exit(main())
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,5 +1,10 @@
-"""The ``crlb`` command line (``crlb --help``)."""
+"""The ``crlb`` command line (``crlb --help``).
 
-from ._main import main
+One module per family of commands (``_theory``, ``_paper``, ``_gnss``,
+``_vehicular``, ``_design``, ``_scaling``), shared flags in ``_common``, and
+the table of every command in ``_commands``; :func:`main` parses and runs.
+"""
 
-__all__ = ["main"]
+from ._main import build_parser, main
+
+__all__ = ["build_parser", "main"]

@@ -1,7 +1,8 @@
-"""``crlb design``, ``crlb placement`` and ``crlb bound-map``: the planner's commands.
+"""The planner's commands: ``design``, ``placement`` and ``bound-map``.
 
-Registered into :mod:`crlb.cli`; each parses arguments and calls
-:mod:`crlb.design` or :mod:`crlb.design`.
+Each ``add_*`` declares a command's arguments; each ``run_*`` calls
+:mod:`crlb.design` (imported inside it) and prints. Positions are read from
+JSON lists ``[[x, y], ...]`` by :func:`_points`.
 """
 
 from __future__ import annotations
@@ -15,7 +16,16 @@ import numpy as np
 from crlb._lib.jsonio import json_ready
 from crlb.errors import InvalidParameterError
 
-from ._main import _add_noise_flags, _components, _emit, command
+from ._common import add_noise_flags, emit, noise_components, noise_mixture
+
+__all__ = [
+    "add_bound_map",
+    "add_design",
+    "add_placement",
+    "run_bound_map",
+    "run_design",
+    "run_placement",
+]
 
 
 def _points(path: str, what: str) -> np.ndarray:
@@ -23,19 +33,28 @@ def _points(path: str, what: str) -> np.ndarray:
     try:
         pts = np.asarray(json.loads(Path(path).read_text()), dtype=float)
     except OSError as exc:
-        raise InvalidParameterError(f"{what}: cannot read {path}: {exc.strerror}") from None
+        raise InvalidParameterError(
+            f"{what}: cannot read {path}: {exc.strerror}", param=what, path=path
+        ) from None
     except json.JSONDecodeError as exc:
-        raise InvalidParameterError(f"{what}: {path}: line {exc.lineno}: {exc.msg}") from None
+        raise InvalidParameterError(
+            f"{what}: {path}: line {exc.lineno}: {exc.msg}",
+            param=what,
+            path=path,
+            line=exc.lineno,
+            column=exc.colno,
+        ) from None
     except (TypeError, ValueError):
         raise InvalidParameterError(
-            f"{what}: {path} must hold a list of [x, y] positions"
+            f"{what}: {path} must hold a list of [x, y] positions", param=what, path=path
         ) from None
     if pts.ndim != 2 or pts.shape[1] != 2 or not np.all(np.isfinite(pts)):
-        raise InvalidParameterError(f"{what}: {path} must hold a list of finite [x, y] positions")
+        raise InvalidParameterError(
+            f"{what}: {path} must hold a list of finite [x, y] positions", param=what, path=path
+        )
     return pts
 
 
-@command("design", "how many anchors for a target accuracy: scaling law vs exact Monte Carlo")
 def add_design(p: argparse.ArgumentParser) -> None:
     from crlb.sweep import add_sweep_arguments
 
@@ -45,7 +64,7 @@ def add_design(p: argparse.ArgumentParser) -> None:
     size.add_argument("--density", type=float, help="agents per m^2 (instead of --size)")
     p.add_argument("--radius", type=float, required=True, metavar="R", help="range radius [m]")
     p.add_argument("--target", type=float, required=True, metavar="T", help="target RMSE [m]")
-    _add_noise_flags(p, alpha_many=True)
+    add_noise_flags(p, alpha_many=True)
     p.add_argument(
         "--alpha-range",
         type=float,
@@ -76,7 +95,6 @@ def add_design(p: argparse.ArgumentParser) -> None:
     p.add_argument("--region-plot", metavar="FILE", help="feasible region over (alpha, M)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     add_sweep_arguments(p)
-    p.set_defaults(func=run_design)
 
 
 def run_design(args: argparse.Namespace) -> None:
@@ -88,7 +106,7 @@ def run_design(args: argparse.Namespace) -> None:
         alpha = tuple(np.linspace(*args.alpha_range, args.alpha_steps).tolist())
     else:
         alpha = args.alpha[0] if len(args.alpha) == 1 else tuple(args.alpha)
-    los, nlos = _components(args)
+    los, nlos = noise_components(args)
     kw = dict(
         n_agents=args.agents,
         radius=args.radius,
@@ -119,10 +137,9 @@ def run_design(args: argparse.Namespace) -> None:
         plot_design(res, args.plot)
     if args.region_plot:
         plot_feasible_region(res, args.region_plot)
-    _emit(args, res.to_dict(), res.to_text())
+    emit(args, res.to_dict(), res.to_text())
 
 
-@command("placement", "greedy anchor placement from candidate sites")
 def add_placement(p: argparse.ArgumentParser) -> None:
     p.add_argument("agents", metavar="AGENTS", help="JSON list of agent positions [[x, y], ...]")
     p.add_argument("sites", metavar="SITES", help="JSON list of candidate anchor sites")
@@ -135,20 +152,18 @@ def add_placement(p: argparse.ArgumentParser) -> None:
         help="minimize trace(F^-1), the worst agent's bound, or maximize log det F",
     )
     p.add_argument("--anchors", metavar="FILE", help="JSON list of anchors already in place")
-    _add_noise_flags(p)
+    add_noise_flags(p)
     p.add_argument("--plot", metavar="FILE", help="bound map of the chosen layout")
     p.add_argument("--target", type=float, help="target contour on the plot [m]")
     p.add_argument("--json", action="store_true", help="machine-readable output")
-    p.set_defaults(func=run_placement)
 
 
 def run_placement(args: argparse.Namespace) -> None:
     from crlb.design import bound_map, greedy_placement
-    from crlb.noise import los_nlos
     from crlb.plotting import plot_bound_map
 
     agents, sites = _points(args.agents, "AGENTS"), _points(args.sites, "SITES")
-    noise = los_nlos(args.alpha, *_components(args))
+    noise = noise_mixture(args.alpha, args)
     anchors = _points(args.anchors, "--anchors") if args.anchors else None
     pl = greedy_placement(
         agents,
@@ -187,10 +202,9 @@ def run_placement(args: argparse.Namespace) -> None:
         where = tuple(np.round(sites[i], 2).tolist())
         lines.append(f"  K = {k:3d}: site {i:4d} at {where}  {args.objective} = {v:.4g}")
     lines.append(pl.guarantee)
-    _emit(args, payload, "\n".join(lines))
+    emit(args, payload, "\n".join(lines))
 
 
-@command("bound-map", "map of the single-agent CRLB over the field for an anchor layout")
 def add_bound_map(p: argparse.ArgumentParser) -> None:
     p.add_argument("anchors", metavar="ANCHORS", help="JSON list of anchor positions [[x, y], ...]")
     p.add_argument("--radius", type=float, required=True, metavar="R", help="range radius [m]")
@@ -207,21 +221,19 @@ def add_bound_map(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--cooperator-std", type=float, default=0.0, help="their position std [m] (0: known)"
     )
-    _add_noise_flags(p)
+    add_noise_flags(p)
     p.add_argument("--target", type=float, help="target contour [m]")
     p.add_argument("--plot", metavar="FILE", help="heat map (.png or .pdf)")
     p.add_argument("--json", action="store_true", help="machine-readable output (with the map)")
-    p.set_defaults(func=run_bound_map)
 
 
 def run_bound_map(args: argparse.Namespace) -> None:
     from crlb.design import bound_map
-    from crlb.noise import los_nlos
     from crlb.plotting import plot_bound_map
 
     anchors = _points(args.anchors, "ANCHORS")
     coop = _points(args.cooperators, "--cooperators") if args.cooperators else None
-    noise = los_nlos(args.alpha, *_components(args))
+    noise = noise_mixture(args.alpha, args)
     x = np.linspace(args.extent[0], args.extent[1], args.grid)
     y = np.linspace(args.extent[2], args.extent[3], args.grid)
     std = None if coop is None else np.full(len(coop), args.cooperator_std)
@@ -238,4 +250,4 @@ def run_bound_map(args: argparse.Namespace) -> None:
         "target_fraction": None if args.target is None else float((Z <= args.target).mean()),
     }
     text = "\n".join(f"{k}: {v}" for k, v in summary.items())
-    _emit(args, {**summary, "x": x.tolist(), "y": y.tolist(), "rmse": json_ready(Z)}, text)
+    emit(args, {**summary, "x": x.tolist(), "y": y.tolist(), "rmse": json_ready(Z)}, text)

@@ -1,6 +1,6 @@
 """``crlb scaling``: a scaling law (Theorem 2 or 3) against its exact Monte Carlo.
 
-Registered into :mod:`crlb.cli`. Parses arguments, runs
+:func:`add_scaling` declares the arguments; :func:`run_scaling` runs
 :func:`crlb.scaling.law_study` (through :mod:`crlb.sweep`: ``--workers``,
 ``--store`` and the other sweep options apply) and prints, per level of new
 anchors or agents, the exact mean ``Tr(F~^-1)`` with its standard error, the
@@ -15,9 +15,11 @@ from typing import Any
 
 from crlb._lib.jsonio import json_ready
 from crlb._lib.validate import positive
-from crlb.errors import InvalidParameterError
+from crlb.errors import InvalidParameterError, LawNotApplicableError
 
-from ._main import _add_noise_flags, _emit, _mixture, command
+from ._common import add_noise_flags, emit, noise_mixture
+
+__all__ = ["add_scaling", "run_scaling"]
 
 _RHO_NAMES = ("auto", "disk", "square", "torus")
 
@@ -33,7 +35,6 @@ def _rho_arg(text: str) -> str | float:
         ) from None
 
 
-@command("scaling", "a scaling law (Theorem 2 anchors, Theorem 3 agents) vs exact Monte Carlo")
 def add_scaling(p: argparse.ArgumentParser) -> None:
     from crlb.sweep import add_sweep_arguments
 
@@ -66,10 +67,9 @@ def add_scaling(p: argparse.ArgumentParser) -> None:
         help="the law's link probability: auto (torus or square, as the field), disk "
         "(pi R^2 / L^2), square, torus, or a number in (0, 1]",
     )
-    _add_noise_flags(p)
+    add_noise_flags(p)
     p.add_argument("--json", action="store_true", help="machine-readable output")
     add_sweep_arguments(p)
-    p.set_defaults(func=run_scaling)
 
 
 def _rho(choice: str | float, radius: float, size: float, torus: bool) -> tuple[float, str]:
@@ -78,7 +78,8 @@ def _rho(choice: str | float, radius: float, size: float, torus: bool) -> tuple[
     if not isinstance(choice, str):
         if not 0.0 < choice <= 1.0:
             raise InvalidParameterError(
-                f"--rho must be a probability in (0, 1] (pi R^2 / A, not pi R^2), got {choice:g}"
+                f"--rho must be a probability in (0, 1] (pi R^2 / A, not pi R^2), got {choice:g}",
+                param="--rho",
             )
         return float(choice), "given"
     name = ("torus" if torus else "square") if choice == "auto" else choice
@@ -98,11 +99,11 @@ def _summary_row(s, i: int, name: str) -> dict[str, float]:
 
 def run_scaling(args: argparse.Namespace) -> None:
     from crlb.information import fisher_information
-    from crlb.scaling import LawNotApplicableError, law_study
+    from crlb.scaling import law_study
     from crlb.sweep import sweep_options
 
     positive("--size", args.size, unit="m")
-    g = fisher_information(_mixture(args.alpha, args))
+    g = fisher_information(noise_mixture(args.alpha, args))
     levels = sorted(set(args.new))
     case = {
         "n_agents": args.agents,
@@ -158,7 +159,7 @@ def run_scaling(args: argparse.Namespace) -> None:
         "deployments_per_unit": t.params["deployments_per_unit"],
         "rows": rows,
     }
-    _emit(args, json_ready(payload), _text(args, payload, list(summaries)))
+    emit(args, json_ready(payload), _text(args, payload, list(summaries)))
 
 
 def _text(args: argparse.Namespace, d: dict, names: list[str]) -> str:

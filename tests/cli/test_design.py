@@ -1,17 +1,11 @@
-"""crlb design / placement / bound-map from the command line."""
+"""crlb.cli._design: design, placement and bound-map."""
 
 import json
 
 import numpy as np
 import pytest
 
-from crlb.cli import main
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
+from . import run
 
 
 def test_design_law_only_json(capsys):
@@ -125,3 +119,23 @@ def test_bad_points_file(tmp_path, capsys):
         capsys, "bound-map", str(bad), "--radius", "1", "--extent", "0", "1", "0", "1"
     )
     assert code == 1 and "list of" in err
+
+
+def test_points_file_errors_carry_the_flag_and_the_file(tmp_path):
+    from crlb.cli._design import _points
+    from crlb.errors import InvalidParameterError
+
+    bad = tmp_path / "bad.json"
+    bad.write_text("[[1, 2],\n [3, 4],,\n]")
+    with pytest.raises(InvalidParameterError, match=r"^--anchors: .*bad\.json: line 2: ") as e:
+        _points(str(bad), "--anchors")
+    assert (e.value.param, e.value.path, e.value.line, e.value.column) == (
+        "--anchors",
+        str(bad),
+        2,
+        9,
+    )
+    bad.write_text("[[1, 2], [3]]")
+    with pytest.raises(InvalidParameterError, match="list of") as e:
+        _points(str(bad), "SITES")
+    assert (e.value.param, e.value.path, e.value.line) == ("SITES", str(bad), None)

@@ -1,4 +1,4 @@
-"""crlb scaling {anchors,agents}: the CLI prints what crlb.scaling.law_study computes."""
+"""crlb.cli._scaling: `crlb scaling {anchors,agents}` prints what law_study computes."""
 
 import json
 import math
@@ -11,13 +11,9 @@ from crlb.information import fisher_information
 from crlb.noise import ExGaussian, Gaussian, los_nlos
 from crlb.scaling import law_study, rho_disk, rho_square, rho_torus
 
+from . import run
+
 SMALL = ["--agents", "8", "--anchors", "3", "--size", "1", "--deployments", "12", "--workers", "1"]
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_anchors_json_equals_the_library_summary(capsys):

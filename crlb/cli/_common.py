@@ -1,0 +1,87 @@
+"""What several command families share: the noise flags, the noise they build, and the output.
+
+Every command that prints results accepts ``--json``; :func:`emit` writes
+either the JSON payload or the text.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+__all__ = ["add_noise_flags", "bounds_text", "emit", "noise_components", "noise_mixture"]
+
+
+def add_noise_flags(p: argparse.ArgumentParser, *, alpha_many: bool = False) -> None:
+    """``--alpha``, ``--sigma``, ``--tau`` and ``--nlos``: the paper's LOS/NLOS mixture.
+
+    With ``alpha_many``, ``--alpha`` takes one or more values (a list).
+    """
+    g = p.add_argument_group("noise model (LOS Gaussian / NLOS ex-Gaussian mixture)")
+    g.add_argument(
+        "--alpha",
+        type=float,
+        nargs="+" if alpha_many else None,
+        default=[0.5] if alpha_many else 0.5,
+        help="fraction of LOS measurements, in [0, 1] (default 0.5)",
+    )
+    g.add_argument("--sigma", type=float, default=1.0, help="LOS noise std [m] (default 1)")
+    g.add_argument(
+        "--tau",
+        type=float,
+        default=5.0,
+        help="mean NLOS excess delay of the ex-Gaussian [m] (default 5)",
+    )
+    g.add_argument(
+        "--nlos",
+        choices=["exgaussian", "gaussian"],
+        default="exgaussian",
+        help="NLOS density: ex-Gaussian (paper), or a Gaussian of equal mean and variance",
+    )
+
+
+def noise_components(args: argparse.Namespace):
+    """LOS and NLOS models from the flags (the Gaussian NLOS matches the ex-Gaussian's moments)."""
+    from crlb.noise import ExGaussian, Gaussian
+
+    los = Gaussian(args.sigma)
+    nlos = ExGaussian(args.sigma, tau=args.tau)
+    if args.nlos == "gaussian":
+        nlos = Gaussian(float(np.sqrt(nlos.var)), loc=nlos.mean)
+    return los, nlos
+
+
+def noise_mixture(alpha: float, args: argparse.Namespace):
+    """The LOS/NLOS mixture of LOS fraction ``alpha`` with the flags' components."""
+    from crlb.noise import los_nlos
+
+    return los_nlos(alpha, *noise_components(args))
+
+
+def emit(args: argparse.Namespace, payload: dict, text: str) -> None:
+    """Write ``payload`` as JSON if ``--json`` was given, else ``text`` (one final newline)."""
+    if getattr(args, "json", False):
+        json.dump(payload, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        sys.stdout.write(text if text.endswith("\n") else text + "\n")
+
+
+def bounds_text(b, limit: int = 50) -> str:
+    """A table of per-agent bounds (the first ``limit`` agents) and a summary line."""
+    finite = b.rmse[np.isfinite(b.rmse)]
+    lines = [f"{'agent':>12} {'RMSE bound [m]':>15}"]
+    for a, r in list(zip(b.agents, b.rmse))[:limit]:
+        lines.append(f"{a!s:>12} {r:15.6g}")
+    if len(b.agents) > limit:
+        lines.append(f"{'...':>12} ({len(b.agents) - limit} more; use --json for all)")
+    lines.append(
+        f"{len(b.agents)} agents, {int((~b.localizable).sum())} not localizable; "
+        f"mean RMSE bound {np.mean(finite) if finite.size else float('nan'):.6g} m, "
+        f"max {np.max(finite) if finite.size else float('nan'):.6g} m, "
+        f"trace(F^-1) {b.trace:.6g} m^2"
+    )
+    return "\n".join(lines)

@@ -1,0 +1,151 @@
+"""The paper's theory on the command line: ``g``, ``bound``, ``mobile`` and ``derive``.
+
+Each ``add_*`` declares a command's arguments; each ``run_*`` calls the
+library (imported inside it, so ``crlb --help`` does not load it) and prints.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from crlb._lib.jsonio import json_ready
+
+from ._common import add_noise_flags, bounds_text, emit, noise_components, noise_mixture
+
+__all__ = [
+    "add_bound",
+    "add_derive",
+    "add_g",
+    "add_mobile",
+    "run_bound",
+    "run_derive",
+    "run_g",
+    "run_mobile",
+]
+
+
+def add_g(p: argparse.ArgumentParser) -> None:
+    add_noise_flags(p, alpha_many=True)
+    p.add_argument("--derivative", action="store_true", help="also print dg/dalpha (Fig. 5(b))")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def run_g(args: argparse.Namespace) -> None:
+    from crlb.information import los_nlos_information
+
+    los, nlos = noise_components(args)
+    g, dg = los_nlos_information(np.asarray(args.alpha, dtype=float), los, nlos, derivative=True)
+    rows = []
+    for a, gi, di in zip(args.alpha, g.tolist(), dg.tolist()):
+        approx = args.sigma**2 / a if a > 0 else float("inf")
+        row = {"alpha": a, "g": gi, "inv_g": 1.0 / gi, "sigma2_over_alpha": approx}
+        if args.derivative:
+            row["dg_dalpha"] = di
+        rows.append(row)
+    lines = [
+        f"LOS N(0, {args.sigma:g}^2), NLOS {args.nlos} "
+        f"(sigma={args.sigma:g}, tau={args.tau:g}) [m]",
+        f"{'alpha':>7} {'g [1/m^2]':>12} {'1/g [m^2]':>12} {'sigma^2/alpha':>14}"
+        + (f" {'dg/dalpha':>12}" if args.derivative else ""),
+    ]
+    lines += [
+        f"{r['alpha']:7.3f} {r['g']:12.6g} {r['inv_g']:12.6g} {r['sigma2_over_alpha']:14.6g}"
+        + (f" {r['dg_dalpha']:12.6g}" if args.derivative else "")
+        for r in rows
+    ]
+    emit(
+        args,
+        {"los_sigma": args.sigma, "nlos": args.nlos, "tau": args.tau, "rows": json_ready(rows)},
+        "\n".join(lines),
+    )
+
+
+def add_bound(p: argparse.ArgumentParser) -> None:
+    p.add_argument("network", help="node-link JSON file (networkx.node_link_data)")
+    add_noise_flags(p)
+    p.add_argument(
+        "--noise-file",
+        metavar="FILE",
+        help="TOML/JSON file mapping link_class -> noise model (overrides the flags)",
+    )
+    p.add_argument(
+        "--allow-singular",
+        action="store_true",
+        help="report inf for agents that cannot be localized instead of failing",
+    )
+    sparse = p.add_mutually_exclusive_group()
+    sparse.add_argument(
+        "--sparse", dest="sparse", action="store_true", default=None, help="force the sparse path"
+    )
+    sparse.add_argument("--dense", dest="sparse", action="store_false", help="force the dense path")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def run_bound(args: argparse.Namespace) -> None:
+    from crlb.bounds import network_bounds
+    from crlb.network import read_network
+    from crlb.noise import load_noise_file
+
+    G = read_network(args.network)
+    noise = load_noise_file(args.noise_file) if args.noise_file else noise_mixture(args.alpha, args)
+    b = network_bounds(G, noise, sparse=args.sparse, allow_singular=args.allow_singular)
+    payload = b.to_dict()
+    payload["network"] = args.network
+    emit(args, payload, bounds_text(b))
+
+
+def add_mobile(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "scenario",
+        help='JSON file {"dt": s, "sigma_ins": m/s, "graphs": [node-link graph, ...]} '
+        "(crlb.mobile.write_mobile)",
+    )
+    add_noise_flags(p)
+    p.add_argument("--noise-file", metavar="FILE", help="TOML/JSON: link_class -> noise model")
+    ins = p.add_argument_group("INS noise (overrides the file's)")
+    ins.add_argument("--sigma-ins", type=float, metavar="M_PER_S", help="velocity noise [m/s]")
+    ins.add_argument("--dt", type=float, metavar="S", help="time step [s]")
+    ins.add_argument(
+        "--sigma-displacement", type=float, metavar="M", help="displacement noise per step [m]"
+    )
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--full-only", action="store_true", help="only the smoothing bound")
+    which.add_argument("--causal-only", action="store_true", help="only the filtering bound")
+    p.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def run_mobile(args: argparse.Namespace) -> None:
+    import crlb.mobile
+    from crlb.noise import load_noise_file
+
+    noise = load_noise_file(args.noise_file) if args.noise_file else noise_mixture(args.alpha, args)
+    payload = crlb.mobile.run_mobile(
+        args.scenario,
+        noise,
+        sigma_ins=args.sigma_ins,
+        dt=args.dt,
+        sigma_displacement=args.sigma_displacement,
+        smoothing=not args.causal_only,
+        causal=not args.full_only,
+    )
+    emit(args, payload, crlb.mobile.mobile_summary(payload))
+
+
+def add_derive(p: argparse.ArgumentParser) -> None:
+    p.add_argument("theorem", choices=["separation", "anchor-law", "agent-law", "ins"])
+    p.add_argument("--latex", action="store_true", help="LaTeX instead of pretty text")
+    p.add_argument("--ascii", action="store_true", help="ASCII pretty printing (no unicode)")
+    p.add_argument("--out", metavar="DIR", help="also write THEOREM.txt and THEOREM.tex to DIR")
+
+
+def run_derive(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    from crlb.symbolic import derive
+
+    d = derive(args.theorem)
+    print(d.latex() if args.latex else d.text(use_unicode=not args.ascii))
+    if args.out:
+        d.write(Path(args.out), args.theorem)
