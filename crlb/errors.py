@@ -150,9 +150,9 @@ class NoScipyEquivalentError(CrlbError, NotImplementedError):
         The noise model that could not be converted.
     """
 
-    def __init__(self, model: Any, detail: str) -> None:
+    def __init__(self, model: Any, detail: str, **fields: Any) -> None:
         self.model = model
-        super().__init__(f"{model!r} has no scipy.stats equivalent here: {detail}")
+        super().__init__(f"{model!r} has no scipy.stats equivalent here: {detail}", **fields)
 
 
 class NotLocalizableError(CrlbError):

@@ -20,6 +20,7 @@ from crlb.errors import (
     InvalidParameterError,
     IrregularDensityError,
     LawNotApplicableError,
+    NoScipyEquivalentError,
     NotLocalizableError,
     SweepError,
 )
@@ -61,6 +62,7 @@ EXAMPLES = [
     LawNotApplicableError("law", condition="c", values={"x": 1.0}),
     SweepError("failed", params={"n": 3}, replicate=1, seed=np.random.SeedSequence(5)),
     AlmanacFormatError("x.alm", 7, "bad line"),
+    NoScipyEquivalentError(crlb.Gaussian(1.0), "no mixtures here"),
 ]
 
 
@@ -70,7 +72,7 @@ def test_every_error_survives_pickling_with_its_message_and_fields(exc):
     back = pickle.loads(pickle.dumps(exc))
     assert type(back) is type(exc) and str(back) == str(exc) and back.args == exc.args
     assert back.fields == exc.fields
-    for name in ("agents", "condition", "values", "params", "replicate", "source"):
+    for name in ("agents", "condition", "values", "params", "replicate", "source", "model"):
         if hasattr(exc, name):
             assert repr(getattr(back, name)) == repr(getattr(exc, name))
 
