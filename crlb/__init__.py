@@ -20,6 +20,7 @@ from .errors import (
     InvalidParameterError,
     IrregularDensityError,
     LawNotApplicableError,
+    NoScipyEquivalentError,
     NotLocalizableError,
     SweepError,
 )
@@ -62,6 +63,7 @@ __all__ = [
     "LawNotApplicableError",
     "Mixture",
     "MobileBounds",
+    "NoScipyEquivalentError",
     "NoiseModel",
     "NotLocalizableError",
     "PositionBounds",
