@@ -6,16 +6,16 @@ a dense inverse: the dense path factors ``F`` once (Cholesky, after scaling to
 a unit diagonal) and solves for the agents' columns only; the sparse path uses
 the selected inversion of :mod:`crlb.linalg`.
 
-A singular F is normal for an under-anchored network. The agents it touches
-are found from the null space (an agent is not localizable when a null vector
-of F moves it). Then :func:`position_bounds` raises
-:class:`~crlb.errors.NotLocalizableError` naming them, or, with
+A singular F is normal for an under-anchored network. What is localizable is
+decided by the one rule of :mod:`crlb.linalg` (``rtol``, the same in every
+path): after scaling ``F`` to unit diagonal, coordinate ``k`` is identifiable
+iff ``F_kk [F^{-1}]_kk <= 1/rtol``, i.e. iff its information once the other
+coordinates are eliminated is at least ``rtol`` times its own diagonal; a
+coordinate moved by a null vector of ``F`` never is. An agent is localizable
+iff all its coordinates are. :func:`position_bounds` then raises
+:class:`~crlb.errors.NotLocalizableError` naming the others, or, with
 ``allow_singular=True``, reports ``inf`` for them and the exact bound for the
-others (the blocks of a generalized inverse, which are exact for identifiable
-agents). A pivot, or an eigenvalue of the unit-diagonal matrix, below ``rtol``
-counts as zero: the coordinate keeps less than ``rtol`` of its information
-once the others are eliminated, so its bound exceeds ``1/rtol`` times the
-bound it would have with all other coordinates known.
+localizable ones (the blocks of a generalized inverse, exact for them).
 
 Examples
 --------
@@ -35,25 +35,23 @@ from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
-import scipy.linalg as la
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from crlb._lib.frozen import freeze_arrays
 from crlb._lib.jsonio import json_label, json_ready
-from crlb._lib.validate import fraction
+from crlb.linalg import DEFAULT_RTOL, check_rtol, dense_inverse_blocks
 
 from .errors import InvalidParameterError, NotLocalizableError
 
 __all__ = ["PositionBounds", "network_bounds", "position_bounds"]
 
-_NULL_WEIGHT = (
-    1e-9  # squared norm of an agent's share of the null space above which it is "touched"
-)
 
-
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PositionBounds:
     """Per-agent CRLB.
+
+    Compares and hashes by identity; the array fields are read-only.
 
     Attributes
     ----------
@@ -70,6 +68,9 @@ class PositionBounds:
     covariance: NDArray[np.float64]
     rmse: NDArray[np.float64]
     localizable: NDArray[np.bool_]
+
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
 
     @property
     def trace(self) -> float:
@@ -105,54 +106,13 @@ def _check_square(F, n: int) -> None:
         raise InvalidParameterError(f"F must be a square matrix, got shape {F.shape}")
 
 
-def _dense_blocks(F: NDArray[np.float64], blocks: NDArray[np.intp], rtol: float):
-    n = F.shape[0]
-    if not np.all(np.isfinite(F)):
-        raise InvalidParameterError("F contains non-finite entries")
-    scale = np.max(np.abs(F)) if n else 0.0
-    if np.max(np.abs(F - F.T), initial=0.0) > 1e-10 * max(scale, np.finfo(float).tiny):
-        raise InvalidParameterError("F is not symmetric")
-    diag = np.diag(F).copy()
-    if np.any(diag < -1e-12 * scale):
-        raise InvalidParameterError(
-            f"F is not positive semidefinite: F[{int(np.argmin(diag))}] < 0"
-        )
-    s = np.where(diag > 0, np.sqrt(np.maximum(diag, 0)), 1.0)
-    Fs = F / s[:, None] / s[None, :]
-    nb = blocks.shape[0]
-    try:
-        L = la.cholesky(Fs, lower=True, check_finite=False)
-        if np.min(np.diag(L)) ** 2 > rtol and np.all(diag > 0):
-            Linv, info = la.lapack.dtrtri(L, lower=1)
-            if info == 0:
-                W = Linv[:, blocks]  # Fs^{-1} = Linv^T Linv: only the agents' columns
-                cov = np.einsum("ika,ikb->kab", W, W)
-                ss = s[blocks]
-                return cov / ss[:, :, None] / ss[:, None, :], np.ones(nb, dtype=bool)
-    except la.LinAlgError:
-        pass
-    w, V = la.eigh(Fs, check_finite=False)
-    if w[0] < -1e-8 * max(w[-1], 1.0):
-        raise InvalidParameterError(
-            f"F is not positive semidefinite (eigenvalue {w[0]:.3g} of the unit-diagonal matrix)"
-        )
-    null = w <= rtol * max(w[-1], 1.0)
-    weight = np.sum(V[:, null] ** 2, axis=1)  # each row's share of the null space
-    identifiable = ~np.any(weight[blocks] > _NULL_WEIGHT, axis=1)
-    Vr, wr = V[:, ~null], w[~null]
-    Vb = Vr[blocks]  # (nb, d, r)
-    cov = np.einsum("kar,r,kbr->kab", Vb, 1.0 / wr, Vb)
-    ss = s[blocks]
-    return cov / ss[:, :, None] / ss[:, None, :], identifiable
-
-
 def position_bounds(
     F,
     *,
     dim: int = 2,
     agents: Sequence[Hashable] | None = None,
     allow_singular: bool = False,
-    rtol: float = 1e-10,
+    rtol: float = DEFAULT_RTOL,
 ) -> PositionBounds:
     """Per-agent CRLB from a Fisher matrix in the paper's ordering.
 
@@ -168,7 +128,9 @@ def position_bounds(
     allow_singular : bool
         Return ``inf`` for non-localizable agents instead of raising.
     rtol : float
-        Relative pivot tolerance below which information counts as zero.
+        Identifiability tolerance in ``(0, 1)`` (the rule of the module
+        docstring): coordinate ``k`` counts as identifiable iff
+        ``F_kk [F^{-1}]_kk <= 1/rtol``.
 
     Returns
     -------
@@ -181,7 +143,7 @@ def position_bounds(
     InvalidParameterError
         F is not square, symmetric, finite, or positive semidefinite.
     """
-    fraction("rtol", rtol, interval="(0, 1)")
+    check_rtol(rtol)
     if sp.issparse(F):
         from crlb.linalg import inverse_diagonal_blocks
 
@@ -192,7 +154,7 @@ def position_bounds(
         F = np.asarray(F, dtype=float)
         _check_square(F, F.shape[0] if F.ndim else 0)
         blocks = _blocks(F.shape[0], dim)
-        cov, ok = _dense_blocks(F, blocks, rtol)
+        cov, ok = dense_inverse_blocks(F, blocks, rtol)
     N = blocks.shape[0]
     labels = tuple(range(N)) if agents is None else tuple(agents)
     if len(labels) != N:
@@ -212,13 +174,51 @@ def network_bounds(
     sparse: bool | None = None,
     allow_singular: bool = False,
     modalities: Mapping | None = None,
-    rtol: float = 1e-10,
+    rtol: float = DEFAULT_RTOL,
 ) -> PositionBounds:
     """Per-agent CRLB of a network: :func:`~crlb.fisher.fisher_matrix` then :func:`position_bounds`.
 
-    ``sparse=None`` picks the sparse path above 500 agents. A
-    :class:`~crlb.errors.NotLocalizableError` explains which components have
-    no anchor.
+    Parameters
+    ----------
+    G : networkx.Graph
+        The network (conventions in :mod:`crlb.network`: node attribute
+        ``pos`` [m], ``anchor=True`` for anchors, edge attributes
+        ``link_class`` and ``modality``).
+    noise : noise model or dict
+        One model of :mod:`crlb.noise` for every link, or
+        ``{link_class: model}``.
+    sparse : bool, optional
+        Assemble ``F`` as a sparse matrix and use the selected inversion of
+        :mod:`crlb.linalg` (True), or a dense Cholesky (False). None (default)
+        takes the sparse path above 500 agents. Both apply the same
+        identifiability rule and agree to round-off.
+    allow_singular : bool
+        Return ``inf`` for the agents that are not localizable instead of
+        raising.
+    modalities : dict, optional
+        Extra or replacement measurement models, name ->
+        :class:`~crlb.measurements.Modality`.
+    rtol : float
+        Identifiability tolerance in ``(0, 1)`` (see :func:`position_bounds`).
+
+    Returns
+    -------
+    PositionBounds
+        Per-agent covariance blocks [m^2], RMSE bounds [m] and localizability,
+        in the graph's node order of the agents.
+
+    Raises
+    ------
+    NotLocalizableError
+        Some agents are not localizable and ``allow_singular`` is False; the
+        message explains which components have no anchor or are degenerate.
+    InvalidNetworkError
+        The graph breaks the conventions of :mod:`crlb.network`, or a link
+        class has no noise model.
+    IrregularDensityError
+        A noise model has no finite Fisher information.
+    InvalidParameterError
+        ``rtol`` outside ``(0, 1)``.
 
     Examples
     --------
@@ -227,6 +227,9 @@ def network_bounds(
     >>> b = network_bounds(G, Gaussian(0.01))
     >>> b.rmse.shape
     (30,)
+    >>> c = network_bounds(G, Gaussian(0.01), sparse=True)  # the same bounds
+    >>> bool(np.allclose(b.rmse, c.rmse, rtol=1e-9))
+    True
     """
     from .fisher import links_fisher
     from .network import component_report, extract_links

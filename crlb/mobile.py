@@ -86,15 +86,18 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.frozen import freeze_arrays
 from crlb._lib.jsonio import json_label, json_ready
-from crlb._lib.validate import fraction, integer, is_real, real
-from crlb.linalg._blocktridiag import (
-    _as_blocks,
-    _as_coupling,
-    _backward,
-    _batched_cholesky,
-    _forward,
-    _marginals,
+from crlb._lib.validate import integer, is_real, real
+from crlb.linalg import (
+    DEFAULT_RTOL,
+    as_coupling,
+    as_information_blocks,
+    check_psd_blocks,
+    check_rtol,
+    filtered_information,
+    marginal_covariances,
+    smoothed_information,
 )
 
 from .errors import InvalidNetworkError, InvalidParameterError
@@ -116,7 +119,7 @@ __all__ = [
 
 
 def _positive(name: str, value, unit: str, *, allow_inf: bool) -> float:
-    """:func:`crlb._lib.validate.real` with ``minimum=0``, in the words this module has always used."""
+    """:func:`crlb._lib.validate.real` with ``minimum=0``, in this module's words."""
     try:
         return real(name, value, unit=unit, minimum=0.0, allow_inf=allow_inf)
     except InvalidParameterError:
@@ -328,9 +331,11 @@ def mobile_fisher(
     return sp.csr_array(FG + ins_information(N, len(steps), sigma, dim=d))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MobileBounds:
     """Full (smoothing) and causal (filtering) CRLB of every agent at every step.
+
+    Compares and hashes by identity; the array fields are read-only.
 
     Attributes
     ----------
@@ -351,6 +356,9 @@ class MobileBounds:
     causal_cov: NDArray[np.float64] | None
     full_localizable: NDArray[np.bool_] | None
     causal_localizable: NDArray[np.bool_] | None
+
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
 
     @property
     def n_steps(self) -> int:
@@ -386,7 +394,7 @@ def block_tridiagonal_bounds(
     agents: Sequence[Hashable] | None = None,
     smoothing: bool = True,
     causal: bool = True,
-    rtol: float = 1e-10,
+    rtol: float = DEFAULT_RTOL,
     check_input: bool = True,
 ) -> MobileBounds:
     r"""Full and causal CRLB from the blocks of a block-tridiagonal Fisher matrix.
@@ -448,25 +456,26 @@ def block_tridiagonal_bounds(
     >>> bool(np.all(b.full_cov <= b.causal_cov))
     True
     """
-    G = _as_blocks(measurement_blocks, "measurement_blocks")
+    G = as_information_blocks(measurement_blocks, "measurement_blocks")
     T, n, _ = G.shape
-    Q = _as_coupling(coupling, T, n)
+    Q = as_coupling(coupling, T, n)
     if dim not in (1, 2, 3) or n % dim:
         raise InvalidParameterError(f"blocks have {n} rows, which is not a multiple of dim={dim}")
     N = n // dim
     labels = tuple(range(N)) if agents is None else tuple(agents)
     if len(labels) != N:
         raise InvalidParameterError(f"got {len(labels)} agent labels for {N} agents")
-    fraction("rtol", rtol, interval="(0, 1)")
+    check_rtol(rtol)
     if check_input:
-        _check_psd(G)
+        check_psd_blocks(G, "measurement_blocks")
     out = {"full": (None, None, None), "causal": (None, None, None)}
     if smoothing or causal:
-        Y = _forward(G, Q)
+        Y = filtered_information(G, Q)
         if causal:
             out["causal"] = _bounds(Y, dim, rtol)
         if smoothing:
-            out["full"] = _bounds(_backward(G, Q, Y, overwrite=True), dim, rtol)
+            J = smoothed_information(G, Q, filtered=Y, overwrite_filtered=True)
+            out["full"] = _bounds(J, dim, rtol)
     (fr, fc, fl), (cr, cc, cl) = out["full"], out["causal"]
     return MobileBounds(
         agents=labels,
@@ -480,43 +489,8 @@ def block_tridiagonal_bounds(
 
 
 def _bounds(info: NDArray[np.float64], dim: int, rtol: float):
-    cov, ok = _marginals(info, dim, rtol)
-    cov[~ok] = np.inf
+    cov, ok = marginal_covariances(info, dim, rtol=rtol)
     return np.sqrt(np.trace(cov, axis1=2, axis2=3)), cov, ok
-
-
-def _check_psd(G: NDArray[np.float64]) -> None:
-    """Symmetric positive semidefinite blocks, up to the rounding of their assembly."""
-    for s0 in range(0, G.shape[0], 256):
-        A = G[s0 : s0 + 256]
-        # max |A_ij| <= max_i A_ii for a PSD matrix; an input violating this is
-        # indefinite and fails the Cholesky test below.
-        scale = np.max(np.diagonal(A, axis1=1, axis2=2), axis=1).clip(min=0.0)
-        asym = np.max(np.abs(A - A.transpose(0, 2, 1)), axis=(1, 2))
-        # 1e-12 relative: a sum of rank-one terms is symmetric to a few ulps, while
-        # a genuinely asymmetric input differs at O(1).
-        bad = np.flatnonzero(asym > 1e-12 * scale)
-        if bad.size:
-            t = s0 + int(bad[0])
-            raise InvalidParameterError(
-                f"measurement_blocks[{t}] (step t = {t + 1}) is not symmetric "
-                f"(max |F - F^T| = {asym[bad[0]]:.3g})"
-            )
-        # Cholesky of A + 1e-10 max(diag A) I succeeds iff lambda_min(A) > -1e-10
-        # max(diag A), up to rounding (~ n eps max|A|): the rounding of a PSD
-        # assembly passes with a margin of 1e4 at n = 64, real indefiniteness fails.
-        shift = 1e-10 * scale + np.finfo(float).tiny
-        good = np.ones(A.shape[0], dtype=bool)
-        B = A.copy()
-        B.reshape(B.shape[0], -1)[:, :: A.shape[1] + 1] += shift[:, None]
-        _batched_cholesky(B, good)
-        if not good.all():
-            i = int(np.flatnonzero(~good)[0])
-            t = s0 + i
-            raise InvalidParameterError(
-                f"measurement_blocks[{t}] (step t = {t + 1}) is not positive semidefinite "
-                f"(eigenvalue {np.linalg.eigvalsh(A[i])[0]:.3g} [1/m^2])"
-            )
 
 
 def mobile_bounds(
@@ -529,7 +503,7 @@ def mobile_bounds(
     modalities: Mapping | None = None,
     smoothing: bool = True,
     causal: bool = True,
-    rtol: float = 1e-10,
+    rtol: float = DEFAULT_RTOL,
 ) -> MobileBounds:
     r"""Full (smoothing) and causal (filtering) CRLB of a moving network.
 

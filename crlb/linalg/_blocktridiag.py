@@ -70,12 +70,21 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import lapack
 
-from crlb._lib.validate import fraction
-from crlb.bounds import position_bounds
 from crlb.errors import InvalidParameterError
 
+from ._singular import (
+    DEFAULT_RTOL,
+    check_rtol,
+    dense_inverse_blocks,
+    identifiable,
+    uncertain_pivots,
+)
+
 __all__ = [
+    "as_coupling",
+    "as_information_blocks",
     "block_tridiagonal_matrix",
+    "check_psd_blocks",
     "filtered_information",
     "marginal_covariances",
     "smoothed_information",
@@ -86,7 +95,31 @@ __all__ = [
 _CHUNK = 256
 
 
-def _as_blocks(blocks: ArrayLike, name: str = "blocks") -> NDArray[np.float64]:
+def as_information_blocks(blocks: ArrayLike, name: str = "blocks") -> NDArray[np.float64]:
+    """``blocks`` as a float array of shape (T, n, n) with finite entries.
+
+    Parameters
+    ----------
+    blocks : array_like, shape (T, n, n)
+        A stack of per-step information matrices [1/m^2].
+    name : str
+        What an error message calls it.
+
+    Returns
+    -------
+    ndarray, shape (T, n, n)
+
+    Raises
+    ------
+    InvalidParameterError
+        Not of shape (T, n, n) with T, n >= 1, or a non-finite entry (naming
+        the step).
+
+    Examples
+    --------
+    >>> as_information_blocks([[[1.0]]]).shape
+    (1, 1, 1)
+    """
     G = np.asarray(blocks, dtype=float)
     if G.ndim != 3 or G.shape[1] != G.shape[2] or G.shape[0] < 1 or G.shape[1] < 1:
         raise InvalidParameterError(
@@ -98,8 +131,32 @@ def _as_blocks(blocks: ArrayLike, name: str = "blocks") -> NDArray[np.float64]:
     return G
 
 
-def _as_coupling(coupling: ArrayLike, T: int, n: int) -> NDArray[np.float64]:
-    """Link informations as per-link scalars (T-1,) or blocks (T-1, n, n)."""
+def as_coupling(coupling: ArrayLike, T: int, n: int) -> NDArray[np.float64]:
+    """Link informations as per-link scalars (T-1,) or blocks (T-1, n, n).
+
+    Parameters
+    ----------
+    coupling : float, array (T-1,) or array (T-1, n, n)
+        Information of the link between consecutive steps [1/m^2]; a scalar
+        is the same for every link.
+    T, n : int
+        Number of steps and unknowns per step.
+
+    Returns
+    -------
+    ndarray, shape (T-1,) or (T-1, n, n)
+
+    Raises
+    ------
+    InvalidParameterError
+        Wrong shape, a negative or non-finite scalar, or a block that is not
+        symmetric positive definite (naming the link).
+
+    Examples
+    --------
+    >>> as_coupling(2.0, 3, 1)
+    array([2., 2.])
+    """
     Q = np.asarray(coupling, dtype=float)
     if Q.ndim == 0:
         Q = np.full(T - 1, float(Q))
@@ -198,8 +255,8 @@ def filtered_information(blocks: ArrayLike, coupling: ArrayLike) -> NDArray[np.f
     paper's causal CRLB, Section VI). Cost: one ``n x n`` Cholesky factor,
     one triangular inverse and three products per step.
     """
-    G = _as_blocks(blocks)
-    return _forward(G, _as_coupling(coupling, G.shape[0], G.shape[1]))
+    G = as_information_blocks(blocks)
+    return _forward(G, as_coupling(coupling, G.shape[0], G.shape[1]))
 
 
 def _forward(G: NDArray[np.float64], Q: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -242,8 +299,8 @@ def smoothed_information(
     ``Z_t = Q_t (G_{t+1} + Z_{t+1} + Q_t)^{-1} (G_{t+1} + Z_{t+1})``, the mirror
     image of the forward recursion; ``Y_t`` already holds ``G_t`` and the past.
     """
-    G = _as_blocks(blocks)
-    Q = _as_coupling(coupling, G.shape[0], G.shape[1])
+    G = as_information_blocks(blocks)
+    Q = as_coupling(coupling, G.shape[0], G.shape[1])
     if filtered is None:
         return _backward(G, Q, _forward(G, Q), overwrite=True)
     Y = np.asarray(filtered)
@@ -266,7 +323,7 @@ def _backward(
 
 
 def marginal_covariances(
-    information: ArrayLike, dim: int, *, rtol: float = 1e-10
+    information: ArrayLike, dim: int, *, rtol: float = DEFAULT_RTOL
 ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]:
     r"""Per-agent ``d x d`` blocks of the inverse of each step's information, batched over steps.
 
@@ -278,8 +335,8 @@ def marginal_covariances(
     dim : int
         Coordinates per agent ``d``.
     rtol : float
-        Relative tolerance of :func:`crlb.position_bounds` (a pivot, or an
-        eigenvalue, of the unit-diagonal matrix below ``rtol`` counts as zero).
+        The identifiability tolerance of :mod:`crlb.linalg` (coordinate ``k``
+        is identifiable iff ``Y_kk [Y^{-1}]_kk <= 1/rtol``), in ``(0, 1)``.
 
     Returns
     -------
@@ -287,30 +344,45 @@ def marginal_covariances(
         ``[Y_t^{-1}]_{kk}`` [m^2]; ``inf`` where agent ``k`` is not identifiable.
     localizable : ndarray of bool, shape (T, N)
 
+    Raises
+    ------
+    InvalidParameterError
+        Wrong shapes, non-finite entries, ``n`` not a multiple of ``dim``, or
+        a bad ``rtol``.
+
     Notes
     -----
     The stack is factored by one batched ``np.linalg.cholesky`` per chunk of
-    steps. A step is accepted when every diagonal entry is positive and every
-    squared pivot of the unit-diagonal scaled matrix (``L_ii^2 / A_ii``)
-    exceeds ``rtol`` (the acceptance test of :func:`crlb.position_bounds`);
-    its covariance is ``L^{-T} L^{-1}`` restricted to the agents' blocks. Only the remaining
-    steps go through the singular-safe path
-    ``position_bounds(..., allow_singular=True)`` (null space by ``eigh``), so
-    both paths give the same answer as the static core.
+    steps. A step whose factor has no pivot that the rule could call zero
+    (:func:`crlb.linalg.uncertain_pivots`, on the pivots of the unit-diagonal
+    matrix ``L_ii^2 / A_ii``) takes its covariance from ``L^{-T} L^{-1}``;
+    the others go through :func:`crlb.linalg.dense_inverse_blocks`, which
+    applies the same rule with the certified elimination, so both give the
+    same answer as the static core.
+
+    Examples
+    --------
+    >>> Y = np.stack([np.diag([4.0, 1.0]), np.diag([4.0, 0.0])])
+    >>> cov, ok = marginal_covariances(Y, 2)
+    >>> ok.tolist(), cov[0, 0].tolist()
+    ([[True], [False]], [[0.25, 0.0], [0.0, 1.0]])
     """
-    Y = _as_blocks(information, "information")
+    Y = as_information_blocks(information, "information")
     n = Y.shape[1]
     if dim not in (1, 2, 3) or n % dim:
         raise InvalidParameterError(
             f"information blocks have {n} rows, not a multiple of dim={dim}"
         )
-    fraction("rtol", rtol, interval="(0, 1)")
-    return _marginals(Y, dim, rtol)
+    check_rtol(rtol)
+    cov, ok = _marginals(Y, dim, rtol)
+    cov[~ok] = np.inf
+    return cov, ok
 
 
 def _marginals(Y: NDArray[np.float64], dim: int, rtol: float):
     T, n, _ = Y.shape
     N = n // dim
+    blocks = np.arange(N)[:, None] + N * np.arange(dim)[None, :]
     cov = np.empty((T, N, dim, dim))
     ok = np.zeros((T, N), dtype=bool)
     for s0 in range(0, T, _CHUNK):
@@ -319,10 +391,9 @@ def _marginals(Y: NDArray[np.float64], dim: int, rtol: float):
         good = np.all(diag > 0, axis=1)
         L = _batched_cholesky(A, good)
         # Pivots of the unit-diagonal matrix D^-1/2 A D^-1/2 (D = diag A) are the
-        # pivots of A divided by diag(A): the test of position_bounds, without
-        # forming the scaled matrix (Cholesky commutes with diagonal scaling).
+        # pivots of A divided by diag(A) (Cholesky commutes with diagonal scaling).
         piv = np.diagonal(L, axis1=1, axis2=2) ** 2 / np.where(diag > 0, diag, 1.0)
-        good &= np.all(piv > rtol, axis=1)
+        good &= ~np.any(uncertain_pivots(piv), axis=1)
         for i in np.flatnonzero(good):
             L[i], info = lapack.dtrtri(L[i], lower=1, overwrite_c=1)
             good[i] = info == 0
@@ -330,11 +401,10 @@ def _marginals(Y: NDArray[np.float64], dim: int, rtol: float):
         # A^{-1} = L^{-T} L^{-1}; column a N + k of L^{-1} is coordinate a of agent k
         W = L[g].reshape(g.size, n, dim, N)
         cov[s0 + g] = np.einsum("sjak,sjbk->skab", W, W)
-        ok[s0 + g] = True
+        scaled = np.diagonal(cov[s0 + g], axis1=2, axis2=3) * diag[g][:, blocks]
+        ok[s0 + g] = identifiable(scaled, rtol).all(axis=2)
         for i in np.flatnonzero(~good):
-            pb = position_bounds(A[i], dim=dim, allow_singular=True, rtol=rtol)
-            cov[s0 + i] = pb.covariance
-            ok[s0 + i] = pb.localizable
+            cov[s0 + i], ok[s0 + i] = dense_inverse_blocks(A[i], blocks, rtol)
     return cov, ok
 
 
@@ -351,6 +421,69 @@ def _batched_cholesky(A: NDArray[np.float64], good: NDArray[np.bool_]) -> NDArra
             except np.linalg.LinAlgError:
                 good[i] = False
     return L
+
+
+def check_psd_blocks(blocks: NDArray[np.float64], name: str = "blocks") -> None:
+    """Raise unless every block is symmetric positive semidefinite, up to assembly round-off.
+
+    Parameters
+    ----------
+    blocks : ndarray, shape (T, n, n)
+        Per-step information matrices [1/m^2] (see :func:`as_information_blocks`).
+    name : str
+        What an error message calls them.
+
+    Raises
+    ------
+    InvalidParameterError
+        A block is not symmetric (``1e-12`` of its largest diagonal entry) or
+        has an eigenvalue below ``-1e-10`` times it (naming the step).
+
+    Notes
+    -----
+    The test is a batched Cholesky factorization of each block plus
+    ``1e-10 max(diag)`` times the identity, about a tenth of the cost of the
+    recursions.
+
+    Examples
+    --------
+    >>> check_psd_blocks(np.stack([np.eye(2), np.zeros((2, 2))]))
+    >>> check_psd_blocks(np.array([[[1.0, 2.0], [2.0, 1.0]]]))
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: blocks[0] (step t = 1) is not positive semidefinite \
+(eigenvalue -1 [1/m^2])
+    """
+    for s0 in range(0, blocks.shape[0], _CHUNK):
+        A = blocks[s0 : s0 + _CHUNK]
+        # max |A_ij| <= max_i A_ii for a PSD matrix; an input violating this is
+        # indefinite and fails the Cholesky test below.
+        scale = np.max(np.diagonal(A, axis1=1, axis2=2), axis=1).clip(min=0.0)
+        asym = np.max(np.abs(A - A.transpose(0, 2, 1)), axis=(1, 2))
+        # 1e-12 relative: a sum of rank-one terms is symmetric to a few ulps, while
+        # a genuinely asymmetric input differs at O(1).
+        bad = np.flatnonzero(asym > 1e-12 * scale)
+        if bad.size:
+            t = s0 + int(bad[0])
+            raise InvalidParameterError(
+                f"{name}[{t}] (step t = {t + 1}) is not symmetric "
+                f"(max |F - F^T| = {asym[bad[0]]:.3g})"
+            )
+        # Cholesky of A + 1e-10 max(diag A) I succeeds iff lambda_min(A) > -1e-10
+        # max(diag A), up to rounding (~ n eps max|A|): the rounding of a PSD
+        # assembly passes with a margin of 1e4 at n = 64, real indefiniteness fails.
+        shift = 1e-10 * scale + np.finfo(float).tiny
+        good = np.ones(A.shape[0], dtype=bool)
+        B = A.copy()
+        B.reshape(B.shape[0], -1)[:, :: A.shape[1] + 1] += shift[:, None]
+        _batched_cholesky(B, good)
+        if not good.all():
+            i = int(np.flatnonzero(~good)[0])
+            t = s0 + i
+            raise InvalidParameterError(
+                f"{name}[{t}] (step t = {t + 1}) is not positive semidefinite "
+                f"(eigenvalue {np.linalg.eigvalsh(A[i])[0]:.3g} [1/m^2])"
+            )
 
 
 def block_tridiagonal_matrix(blocks: ArrayLike, coupling: ArrayLike) -> sp.csr_array:
@@ -374,9 +507,9 @@ def block_tridiagonal_matrix(blocks: ArrayLike, coupling: ArrayLike) -> sp.csr_a
            [-2.,  4., -2.],
            [ 0., -2.,  2.]])
     """
-    G = _as_blocks(blocks)
+    G = as_information_blocks(blocks)
     T, n, _ = G.shape
-    Q = _as_coupling(coupling, T, n)
+    Q = as_coupling(coupling, T, n)
     F = sp.block_diag(list(G), format="csr")
     if T > 1:
         if Q.ndim == 1:

@@ -455,8 +455,10 @@ def test_bad_blocks(blocks, match):
 def test_bad_options():
     with pytest.raises(InvalidParameterError, match=r"method must be .*got 'lu'"):
         inverse_diagonal_blocks(_spd4(), np.array([[0, 1]]), method="lu")
-    with pytest.raises(InvalidParameterError, match=r"rtol must be in \[0, 1\), got -1"):
-        inverse_diagonal_blocks(_spd4(), np.array([[0, 1]]), rtol=-1)
+    # one domain for rtol everywhere (crlb.linalg._singular): (0, 1)
+    for bad in (-1, 0):
+        with pytest.raises(InvalidParameterError, match=rf"rtol must be in \(0, 1\), got {bad}"):
+            inverse_diagonal_blocks(_spd4(), np.array([[0, 1]]), rtol=bad)
 
 
 def test_empty_and_tiny():
