@@ -14,8 +14,15 @@ m's columns (an anchor has no columns). For range links in 2-D, the entries
 are the paper's ``sum_i cos^2 phi_ki`` on the diagonal and ``-cos^2 phi_km``
 off it (proof of Theorem 1).
 
-Assembly is vectorized over links: a scatter of ``d x d`` outer products into
-COO triplets, summed into a dense array or a SciPy CSR sparse array.
+Assembly is vectorized over links. Every dense ``F_G`` in crlb (this module's,
+the batched Monte Carlo stacks of :mod:`crlb.scaling`, the placement updates
+of :mod:`crlb.design`) is built by one kernel, :func:`geometry_from_pairs`:
+the ``d x d`` outer products of the links between agents ``i`` and ``j``,
+laid out as ``d x d`` arrays of shape ``(..., N, N)`` (batched over any
+leading axes), become the off-diagonal blocks with a minus sign and, summed
+over ``j``, the diagonal blocks, to which :func:`add_diagonal_blocks` adds the
+terms of the links to anchors. The sparse path scatters the same products
+straight into CSR arrays.
 
 Examples
 --------
@@ -36,7 +43,7 @@ array([[0.5, 0. ],
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import networkx as nx
 import numpy as np
@@ -48,8 +55,10 @@ from .measurements import Modality, default_modalities
 from .network import Links, extract_links
 
 __all__ = [
+    "add_diagonal_blocks",
     "assemble",
     "fisher_matrix",
+    "geometry_from_pairs",
     "geometry_matrix",
     "link_gradients",
     "link_weights",
@@ -77,6 +86,98 @@ def link_gradients(
     return grad[:, : links.dim]
 
 
+def add_diagonal_blocks(
+    F: NDArray[np.float64],
+    blocks: NDArray[np.float64],
+    *,
+    out: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """``F`` plus per-agent ``d x d`` blocks on its diagonal blocks, in the paper's ordering.
+
+    Parameters
+    ----------
+    F : ndarray, shape (..., d N, d N)
+        Fisher or geometry matrices, ordering ``[x_1..x_N, y_1..y_N(, z..)]``.
+    blocks : ndarray, shape (..., N, d, d)
+        Block ``k`` is added to agent ``k``'s diagonal block (the links of
+        agent ``k`` to anchors, a prior, ...).
+    out : ndarray, optional
+        Where to write (``out=F`` adds in place, without copying the stack).
+
+    Returns
+    -------
+    ndarray, shape (..., d N, d N)
+
+    Examples
+    --------
+    >>> add_diagonal_blocks(np.zeros((2, 2)), np.array([[[1.0, 2.0], [2.0, 5.0]]]))
+    array([[1., 2.],
+           [2., 5.]])
+    """
+    N, d = blocks.shape[-3], blocks.shape[-1]
+    if out is None:
+        out = F.copy()
+    elif out is not F:
+        out[...] = F
+    view = out.reshape(*out.shape[:-2], d, N, d, N)
+    ii = np.arange(N)
+    for p in range(d):
+        for q in range(d):
+            view[..., p, ii, q, ii] += blocks[..., :, p, q]
+    return out
+
+
+def geometry_from_pairs(
+    pairs: Sequence[Sequence[NDArray[np.float64]]],
+    known: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    r"""Dense ``F_G`` from the links' outer products between agents (the one dense assembly).
+
+    Parameters
+    ----------
+    pairs : d x d nested sequence of ndarray, each of shape (..., N, N)
+        ``pairs[p][q][..., i, j]``: the sum, over the links between agents
+        ``i`` and ``j``, of ``w u_p u_q`` (weight times the gradient's
+        components); symmetric in ``(i, j)``, zero on the diagonal.
+        ``pairs[q][p]`` may be the same array as ``pairs[p][q]`` (it is read,
+        never written).
+    known : ndarray, shape (..., N, d, d), optional
+        Per-agent sums of ``w u u^T`` over the links to anchors (known nodes).
+
+    Returns
+    -------
+    ndarray, shape (..., d N, d N)
+        ``-pairs`` on the off-diagonal blocks and ``sum_j pairs[..., i, j]``
+        plus ``known`` on the diagonal blocks: the proof of Theorem 1 (the
+        diagonal ``sum_i cos^2 phi_ki``, off it ``-cos^2 phi_km``).
+
+    Examples
+    --------
+    Two agents linked along x, the first also to an anchor along y:
+
+    >>> xx = np.array([[0.0, 1.0], [1.0, 0.0]]); zero = np.zeros((2, 2))
+    >>> known = np.zeros((2, 2, 2)); known[0, 1, 1] = 1.0
+    >>> geometry_from_pairs([[xx, zero], [zero, zero]], known)
+    array([[ 1., -1.,  0.,  0.],
+           [-1.,  1.,  0.,  0.],
+           [ 0.,  0.,  1.,  0.],
+           [ 0.,  0.,  0.,  0.]])
+    """
+    d = len(pairs)
+    lead, N = pairs[0][0].shape[:-2], pairs[0][0].shape[-1]
+    F = np.empty((*lead, d, N, d, N))
+    ii = np.arange(N)
+    sums: dict[int, NDArray[np.float64]] = {}
+    for p in range(d):
+        for q in range(d):
+            P = pairs[p][q]
+            np.subtract(0.0, P, out=F[..., p, :, q, :])  # +0.0 where no link, not -0.0
+            if id(P) not in sums:
+                sums[id(P)] = P.sum(axis=-1)
+            F[..., p, ii, q, ii] = sums[id(P)] if known is None else sums[id(P)] + known[..., p, q]
+    return F.reshape(*lead, d * N, d * N)
+
+
 def assemble(
     links: Links,
     gradients: NDArray[np.float64],
@@ -95,6 +196,21 @@ def assemble(
     k, both = links.k, links.m >= 0
     kb, mb = k[both], links.m[both]
     outer = weights[:, None, None] * gradients[:, :, None] * gradients[:, None, :]  # (L, d, d)
+    if not sparse:
+        pair = np.concatenate([kb * N + mb, mb * N + kb])
+        ka = k[~both]
+        pairs = [
+            [
+                np.bincount(pair, np.tile(outer[both, p, q], 2), N * N).reshape(N, N)
+                for q in range(d)
+            ]
+            for p in range(d)
+        ]
+        known = np.empty((N, d, d))  # the links to anchors
+        for p in range(d):
+            for q in range(d):
+                known[:, p, q] = np.bincount(ka, outer[~both, p, q], N)
+        return geometry_from_pairs(pairs, known)
     diag = np.stack(
         [
             [
@@ -104,13 +220,6 @@ def assemble(
             for p in range(d)
         ]
     )  # (d, d, N): the d x d diagonal block of every agent
-    if not sparse:
-        F = np.zeros((d, N, d, N))
-        ii = np.arange(N)
-        F[:, ii, :, ii] = diag.transpose(2, 0, 1)
-        np.add.at(F, (slice(None), kb, slice(None), mb), -outer[both])
-        np.add.at(F, (slice(None), mb, slice(None), kb), -outer[both])
-        return F.reshape(d * N, d * N)
     ii = np.arange(N)
     key = np.concatenate([kb * N + mb, mb * N + kb, ii * N + ii])
     uniq, slot = np.unique(key, return_inverse=True)  # the pattern, row-major, duplicates merged

@@ -20,7 +20,27 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["min_image"]
+from crlb._lib.validate import positive
+
+__all__ = ["min_image", "torus_side"]
+
+
+def torus_side(torus: Any) -> float | None:
+    """A torus side [m] from a parameter: None (or False) for no torus, else a positive number.
+
+    Raises
+    ------
+    InvalidParameterError
+        Not a positive finite number.
+
+    Examples
+    --------
+    >>> torus_side(None), torus_side(10)
+    (None, 10.0)
+    """
+    if torus is None or torus is False:
+        return None
+    return positive("torus", torus, unit="m")
 
 
 def min_image(

@@ -46,11 +46,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
-from crlb._lib.validate import fraction, integer, positions_2d, positive
+from crlb._lib.frozen import freeze_arrays
+from crlb._lib.torus import min_image, torus_side
+from crlb._lib.validate import integer, positions_2d, positive
 from crlb.bounds import PositionBounds, position_bounds
 from crlb.errors import InvalidParameterError
-from crlb.fisher import geometry_matrix
+from crlb.fisher import add_diagonal_blocks, geometry_matrix
 from crlb.information import fisher_information
+from crlb.linalg import DEFAULT_RTOL, check_rtol, dense_inverse, nullity
 from crlb.noise import NoiseModel
 
 __all__ = [
@@ -83,13 +86,6 @@ _GUARANTEE = {
     "worst": "no approximation guarantee: the worst-agent bound is not supermodular",
 }
 
-# In the singular phase (some agent not localizable) the greedy scores candidates on
-# F + delta I with delta = _RIDGE * mean(diag F). As delta -> 0 the regularized trace is
-# nullity/delta + trace(F^+) + O(delta), so the ranking is first by the number of
-# unobservable directions and then by the pseudo-inverse trace; 1e-6 keeps the two
-# scales 1e6 apart while the Woodbury arithmetic on entries ~1/delta keeps ~10 digits.
-_RIDGE = 1e-6
-
 
 def _points(name: str, value, *, allow_empty: bool = True) -> NDArray[np.float64]:
     P = positions_2d(name, value)
@@ -103,16 +99,6 @@ def _g(noise) -> float:
     if isinstance(noise, NoiseModel):
         return fisher_information(noise)
     return positive("noise (g in 1/m^2)", noise)
-
-
-def _torus_box(torus) -> float | None:
-    if torus is None or torus is False:
-        return None
-    return positive("torus", torus, unit="m")
-
-
-def _min_image(diff: NDArray[np.float64], box: float | None) -> NDArray[np.float64]:
-    return diff if box is None else diff - box * np.round(diff / box)
 
 
 def deployment_graph(
@@ -152,7 +138,7 @@ def deployment_graph(
     A = _points("agent_positions", agent_positions, allow_empty=False)
     B = _points("anchor_positions", anchor_positions)
     R = positive("radius", radius, unit="m")
-    box = _torus_box(torus)
+    box = torus_side(torus)
     N = len(A)
     P = np.vstack([A, B])
     if box is not None:
@@ -192,7 +178,7 @@ def _reference_weights(
     box: float | None,
 ):
     """Per (point, reference) link weight w and unit direction u; w = 0 beyond reach."""
-    diff = _min_image(points[:, None, :] - refs[None, :, :], box)  # (P, A, 2)
+    diff = min_image(points[:, None, :] - refs[None, :, :], box)  # (P, A, 2)
     dist = np.hypot(diff[..., 0], diff[..., 1])
     reach = (dist <= R) & (dist > 0)  # a point exactly on a reference: no direction, skipped
     u = np.where(reach[..., None], diff / np.where(reach, dist, 1.0)[..., None], 0.0)
@@ -235,7 +221,7 @@ def bound_at(
     cooperators: ArrayLike | None = None,
     cooperator_std: ArrayLike | None = None,
     torus: float | None = None,
-    rtol: float = 1e-10,
+    rtol: float = DEFAULT_RTOL,
 ) -> NDArray[np.float64]:
     r"""CRLB RMSE [m] of a single agent at each of ``points`` (inf where not localizable).
 
@@ -260,7 +246,7 @@ def bound_at(
         Side of a square torus [m] (minimum-image distances).
     rtol : float
         Localizability threshold, as in :func:`crlb.position_bounds`: the
-        agent is localizable when ``det F / (F_xx F_yy) > rtol``.
+        agent is localizable when ``det F / (F_xx F_yy) >= rtol``.
 
     Returns
     -------
@@ -293,8 +279,8 @@ def bound_at(
     Cp = _points("cooperators", cooperators)
     R = positive("radius", radius, unit="m")
     g = _g(noise)
-    box = _torus_box(torus)
-    fraction("rtol", rtol, interval="(0, 1)")
+    box = torus_side(torus)
+    check_rtol(rtol)
     cov = _cooperator_cov(cooperator_std, len(Cp)) if len(Cp) else None
     out = np.empty(len(P))
     n_ref = max(len(A) + len(Cp), 1)
@@ -309,7 +295,8 @@ def bound_at(
         fxx, fyy, fxy = F[:, 0, 0], F[:, 1, 1], F[:, 0, 1]
         det = fxx * fyy - fxy * fxy
         denom = fxx * fyy
-        ok = (denom > 0) & (det > rtol * np.where(denom > 0, denom, 1.0))
+        # the rule of crlb.linalg for a 2 x 2 F: F_xx [F^-1]_xx = F_xx F_yy / det <= 1 / rtol
+        ok = (denom > 0) & (det >= rtol * np.where(denom > 0, denom, 1.0))
         out[s : s + step] = np.where(
             ok, np.sqrt(np.where(ok, fxx + fyy, 1.0) / np.where(ok, det, 1.0)), np.inf
         )
@@ -326,7 +313,7 @@ def bound_map(
     cooperators: ArrayLike | None = None,
     cooperator_std: ArrayLike | None = None,
     torus: float | None = None,
-    rtol: float = 1e-10,
+    rtol: float = DEFAULT_RTOL,
 ) -> NDArray[np.float64]:
     """:func:`bound_at` on the grid ``x`` by ``y``: an array of shape ``(len(y), len(x))`` [m].
 
@@ -411,7 +398,7 @@ def plot_bound_map(
 # ---------------------------------------------------------------------------
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Placement:
     """Result of :func:`greedy_placement`.
 
@@ -438,6 +425,9 @@ class Placement:
     bounds: PositionBounds
     guarantee: str
 
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
+
 
 def placement_objective(bounds: PositionBounds, objective: str, F=None) -> float:
     """The objective value of a network's bounds (inf when some agent is not localizable)."""
@@ -462,7 +452,7 @@ def _candidate_links(agent_pos, sites, R, box, g):
     for s, lst in enumerate(lists):
         K[s, : len(lst)] = lst
         mask[s, : len(lst)] = True
-    diff = _min_image(agent_pos[K] - sites[:, None, :], box)
+    diff = min_image(agent_pos[K] - sites[:, None, :], box)
     dist = np.hypot(diff[..., 0], diff[..., 1])
     mask &= dist > 0  # a site exactly at an agent gives that agent no direction
     u = np.where(mask[..., None], diff / np.where(mask, dist, 1.0)[..., None], 0.0)
@@ -500,25 +490,46 @@ def _score_candidates(C, K, u, chunk: int = 256):
     return dmse, dlogdet
 
 
-def _inverse(F, rtol):
-    """(C, exact): F^{-1} by Cholesky, or (F + delta I)^{-1} when F is (nearly) singular."""
-    import scipy.linalg as la
+def _anchor_term(K, u, mask, s: int, N: int) -> NDArray[np.float64]:
+    """Per-agent 2 x 2 blocks ``u u^T`` that an anchor at candidate ``s`` adds, (N, 2, 2)."""
+    k, uu = K[s][mask[s]], u[s][mask[s]]
+    blocks = np.zeros((N, 2, 2))
+    np.add.at(blocks, k, uu[:, :, None] * uu[:, None, :])
+    return blocks
 
-    d = np.diag(F)
-    scale = float(np.mean(d)) if np.mean(d) > 0 else 1.0
-    try:
-        s = np.sqrt(d)
-        if np.all(d > 0):
-            L = la.cholesky(F / s[:, None] / s[None, :], lower=True)
-            if np.min(np.diag(L)) ** 2 > rtol:
-                Li = la.solve_triangular(L, np.eye(len(F)), lower=True)
-                return (Li.T @ Li) / s[:, None] / s[None, :], True
-    except la.LinAlgError:
-        pass
-    Fr = F + _RIDGE * scale * np.eye(len(F))
-    L = la.cholesky(Fr, lower=True)
-    Li = la.solve_triangular(L, np.eye(len(F)), lower=True)
-    return Li.T @ Li, False
+
+def _singular_scores(F, K, u, mask, available, objective: str, rtol: float):
+    """Lexicographic scores of the candidates while some agent is not localizable.
+
+    For each candidate, ``F + U_s U_s^T`` is factored exactly (the rule of
+    :mod:`crlb.linalg`, no regularization): first the unobservable directions
+    left (its nullity), then the agents left not localizable, then the
+    objective over the localizable agents (their worst RMSE for ``"worst"``,
+    the sum of their MSE bounds otherwise). Returns the order of preference.
+    """
+    N = F.shape[0] // 2
+    keys = np.full((3, len(K)), np.inf)
+    for s in np.flatnonzero(available):
+        Fs = add_diagonal_blocks(F, _anchor_term(K, u, mask, s, N))
+        b = position_bounds(Fs, allow_singular=True, rtol=rtol)
+        loc = b.localizable
+        mse = b.rmse[loc] ** 2
+        rest = (np.sqrt(mse.max()) if mse.size else 0.0) if objective == "worst" else mse.sum()
+        keys[:, s] = nullity(Fs), np.count_nonzero(~loc), rest
+    return np.lexsort(keys[::-1])
+
+
+def _woodbury_scores(C, K, u, mask, available, objective: str, N: int):
+    """Objective after adding each candidate, from ``C = F^{-1}`` by Woodbury (inf: taken)."""
+    dmse, dlogdet = _score_candidates(C, K, np.where(mask[..., None], u, 0.0))
+    mse = np.diag(C)[:N] + np.diag(C)[N:]
+    if objective == "trace":
+        score = mse.sum() - dmse.sum(axis=1)
+    elif objective == "worst":
+        score = np.max(mse[None, :] - dmse, axis=1)
+    else:
+        score = -dlogdet
+    return np.where(available, score, np.inf)
 
 
 def greedy_placement(
@@ -532,7 +543,7 @@ def greedy_placement(
     anchors: ArrayLike | None = None,
     agent_edges: Sequence[tuple[int, int]] | None = None,
     torus: float | None = None,
-    rtol: float = 1e-10,
+    rtol: float = DEFAULT_RTOL,
 ) -> Placement:
     r"""Pick ``budget`` anchor sites from ``candidates`` greedily.
 
@@ -578,10 +589,13 @@ def greedy_placement(
     and ``log det(F + U_s U_s^T) = log det F + log det(I + S)``, ``S = U_s^T
     C U_s``, at a cost of ``O(n_s^2 N)`` per candidate instead of the
     ``O(N^3)`` of refactoring. While some agent is not localizable (e.g. no
-    anchors yet: range-only agents can translate and rotate) the scores use
-    ``F + delta I`` with ``delta = 1e-6 mean(diag F)``, which ranks first by
-    the number of unobservable directions left and then by the trace of the
-    pseudo-inverse. Ties go to the lowest candidate index.
+    anchors yet: range-only agents can translate and rotate) there is no
+    ``F^{-1}`` and each candidate is scored by factoring ``F + U_s U_s^T``
+    (the identifiability rule of :mod:`crlb.linalg`, no regularization):
+    first by the unobservable directions left (the nullity), then by the
+    agents left not localizable, then by the objective over the localizable
+    agents (their worst RMSE for ``"worst"``, the sum of their MSE bounds
+    otherwise). Ties go to the lowest candidate index.
     The greedy's guarantees are in :attr:`Placement.guarantee`: only
     ``logdet`` is submodular.
     """
@@ -597,7 +611,7 @@ def greedy_placement(
         raise InvalidParameterError(f"budget must be in 1..{len(S)} (the candidates), got {budget}")
     R = positive("radius", radius, unit="m")
     g = _g(noise)
-    box = _torus_box(torus)
+    box = torus_side(torus)
     N = len(A)
     F = g * geometry_matrix(deployment_graph(A, B, R, torus=box, agent_edges=agent_edges))
     K, u, mask = _candidate_links(A, S, R, box, g)
@@ -605,25 +619,14 @@ def greedy_placement(
     chosen: list[int] = []
     values = []
     for _ in range(budget):
-        C, _exact = _inverse(F, rtol)
-        dmse, dlogdet = _score_candidates(C, K, np.where(mask[..., None], u, 0.0))
-        mse = np.diag(C)[:N] + np.diag(C)[N:]
-        if objective == "trace":
-            score = mse.sum() - dmse.sum(axis=1)
-        elif objective == "worst":
-            score = np.max(mse[None, :] - dmse, axis=1)
+        C = dense_inverse(F, rtol)  # None while some agent is not localizable
+        if C is None:
+            best = int(_singular_scores(F, K, u, mask, available, objective, rtol)[0])
         else:
-            score = -dlogdet
-        score = np.where(available, score, np.inf)
-        best = int(np.argmin(score))
+            best = int(np.argmin(_woodbury_scores(C, K, u, mask, available, objective, N)))
         available[best] = False
         chosen.append(best)
-        k, uu = K[best][mask[best]], u[best][mask[best]]
-        blocks = np.einsum("ni,nj->nij", uu, uu)
-        np.add.at(F, (k, k), blocks[:, 0, 0])
-        np.add.at(F, (N + k, N + k), blocks[:, 1, 1])
-        np.add.at(F, (k, N + k), blocks[:, 0, 1])
-        np.add.at(F, (N + k, k), blocks[:, 1, 0])
+        add_diagonal_blocks(F, _anchor_term(K, u, mask, best, N), out=F)
         b = position_bounds(F, allow_singular=True, rtol=rtol)
         values.append(placement_objective(b, objective, F))
     return Placement(

@@ -40,8 +40,10 @@ from ._singular import (
     NOISE_C,
     NULL_TOL,
     check_rtol,
+    dense_inverse,
     dense_inverse_blocks,
     identifiable,
+    nullity,
     uncertain_pivots,
 )
 
@@ -68,6 +70,7 @@ __all__ = [
     "check_rtol",
     "cholesky_nnz",
     "column_counts",
+    "dense_inverse",
     "dense_inverse_blocks",
     "elimination_tree",
     "filtered_information",
@@ -75,6 +78,7 @@ __all__ = [
     "inverse_diagonal_blocks",
     "marginal_covariances",
     "nested_dissection",
+    "nullity",
     "postorder",
     "smoothed_information",
     "uncertain_pivots",

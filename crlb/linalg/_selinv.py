@@ -87,7 +87,7 @@ from ._multifrontal import (
 from ._singular import CERT, DEFAULT_RTOL, EPS, NULL_TOL, check_rtol, identifiable
 from ._symbolic import Symbolic, analyze
 
-__all__ = ["NULL_TOL", "inverse_diagonal_blocks"]
+__all__ = ["NULL_TOL", "certified_nullity", "inverse_diagonal_blocks"]
 
 #: Symmetry check: relative asymmetry allowed, to the largest ``|F_ij|``.
 _SYM_TOL = 1.0e-12
@@ -395,3 +395,21 @@ def _inverse_diagonal_blocks(F, blocks, *, rtol=DEFAULT_RTOL, method="auto"):
     scaled = np.diagonal(cov, axis1=1, axis2=2) * fdiag[b]  # F_kk G_kk of every coordinate
     ok &= identifiable(scaled, rtol).all(axis=1)
     return cov, ok, sym
+
+
+def certified_nullity(F) -> int:
+    """Number of zero pivots of the certified elimination of ``F``: its nullity under the rule.
+
+    Examples
+    --------
+    >>> certified_nullity(np.array([[1.0, -1.0], [-1.0, 1.0]]))
+    1
+    """
+    F, fdiag = _check_matrix(F)
+    n = F.shape[0]
+    if n == 0:
+        return 0
+    sym = analyze(F, np.arange(n)[:, None], "dense" if n <= 64 else "sparse")
+    with single_threaded_blas():
+        fac = _certified_factor(sym, F, fdiag)
+    return int(np.count_nonzero(fac.D == 0.0))

@@ -73,8 +73,10 @@ __all__ = [
     "NOISE_C",
     "NULL_TOL",
     "check_rtol",
+    "dense_inverse",
     "dense_inverse_blocks",
     "identifiable",
+    "nullity",
     "uncertain_pivots",
 ]
 
@@ -203,21 +205,90 @@ def dense_inverse_blocks(
     check_rtol(rtol)
     if blocks.shape[0] == 0:
         return np.zeros((0,) + blocks.shape[1:] * 2), np.ones(0, dtype=bool)
-    diag = np.diag(F)
-    if np.all(diag > 0):
-        s = np.sqrt(diag)
-        try:
-            L = la.cholesky(F / s[:, None] / s[None, :], lower=True, check_finite=False)
-        except la.LinAlgError:
-            L = None
-        if L is not None and not uncertain_pivots(np.diag(L) ** 2).any():
-            Linv, info = la.lapack.dtrtri(L, lower=1)
-            if info == 0:
-                W = Linv[:, blocks]  # A^{-1} = Linv^T Linv: only the blocks' columns
-                cov = np.einsum("ika,ikb->kab", W, W)
-                ok = identifiable(np.diagonal(cov, axis1=1, axis2=2), rtol).all(axis=1)
-                ss = s[blocks]
-                return cov / ss[:, :, None] / ss[:, None, :], ok
+    fac = _unit_cholesky(F)
+    if fac is not None:
+        L, s = fac
+        Linv, info = la.lapack.dtrtri(L, lower=1)
+        if info == 0:
+            W = Linv[:, blocks]  # A^{-1} = Linv^T Linv: only the blocks' columns
+            cov = np.einsum("ika,ikb->kab", W, W)
+            ok = identifiable(np.diagonal(cov, axis1=1, axis2=2), rtol).all(axis=1)
+            ss = s[blocks]
+            return cov / ss[:, :, None] / ss[:, None, :], ok
     from ._selinv import inverse_diagonal_blocks  # numba: only for the singular case
 
     return inverse_diagonal_blocks(0.5 * (F + F.T), blocks, rtol=rtol, method="dense")
+
+
+def _unit_cholesky(F: NDArray[np.float64]):
+    """``(L, s)`` with ``F / s s^T = L L^T`` when no pivot is uncertain, else None."""
+    diag = np.diag(F)
+    if not np.all(diag > 0):
+        return None
+    s = np.sqrt(diag)
+    try:
+        L = la.cholesky(F / s[:, None] / s[None, :], lower=True, check_finite=False)
+    except la.LinAlgError:
+        return None
+    return None if uncertain_pivots(np.diag(L) ** 2).any() else (L, s)
+
+
+def dense_inverse(F: NDArray[np.float64], rtol: float = DEFAULT_RTOL) -> NDArray[np.float64] | None:
+    """``F^{-1}`` of a dense symmetric PSD ``F``, or None when some coordinate is not identifiable.
+
+    For callers that need the whole inverse (the Woodbury scores of
+    :func:`crlb.design.greedy_placement`); never a regularized inverse.
+
+    Raises
+    ------
+    InvalidParameterError
+        As :func:`dense_inverse_blocks`.
+
+    Examples
+    --------
+    >>> dense_inverse(np.diag([4.0, 2.0]))
+    array([[0.25, 0.  ],
+           [0.  , 0.5 ]])
+    >>> dense_inverse(np.array([[1.0, -1.0], [-1.0, 1.0]])) is None
+    True
+    """
+    _check_dense(F)
+    check_rtol(rtol)
+    n = F.shape[0]
+    fac = _unit_cholesky(F)
+    if fac is None:
+        _, ok = dense_inverse_blocks(F, np.arange(n)[:, None], rtol)
+        if not ok.all():
+            return None
+        d = np.sqrt(np.diag(F))  # certified: every pivot is genuine, so Cholesky succeeds
+        fac = la.cholesky(F / d[:, None] / d[None, :], lower=True, check_finite=False), d
+    L, s = fac
+    Linv, _ = la.lapack.dtrtri(L, lower=1)
+    C = Linv.T @ Linv
+    if not identifiable(np.diag(C), rtol).all():
+        return None
+    return C / s[:, None] / s[None, :]
+
+
+def nullity(F) -> int:
+    """Dimension of the null space of a symmetric PSD ``F`` (dense or sparse) under the rule.
+
+    The number of zero pivots of the certified elimination (module docstring):
+    0 when a Cholesky factorization has no pivot that may be round-off.
+
+    Examples
+    --------
+    >>> nullity(np.array([[1.0, -1.0], [-1.0, 1.0]])), nullity(np.eye(2))
+    (1, 0)
+    """
+    import scipy.sparse as sp
+
+    if not sp.issparse(F):
+        F = np.asarray(F, dtype=float)
+        _check_dense(F)
+        if F.shape[0] == 0 or _unit_cholesky(F) is not None:
+            return 0
+        F = 0.5 * (F + F.T)
+    from ._selinv import certified_nullity
+
+    return certified_nullity(F)

@@ -29,23 +29,16 @@ from ._laws import (
 )
 
 if TYPE_CHECKING:
-    from ._montecarlo import (
-        LAW_TASK_VERSION,
+    from ._deployments import add_blocks, geometry_matrices, link_blocks, uniform_deployments
+    from ._study import LAW_TASK_VERSION, agent_law_task, anchor_law_task, law_study
+    from ._traces import positions_traces, trace_inverse
+    from ._trials import (
         AgentTrials,
         AnchorTrials,
         TrialSummary,
-        add_blocks,
-        agent_law_task,
         agent_trials,
-        anchor_law_task,
         anchor_trials,
-        geometry_matrices,
-        law_study,
-        link_blocks,
         new_agent_gain,
-        positions_traces,
-        trace_inverse,
-        uniform_deployments,
     )
 
 __all__ = [
@@ -81,24 +74,19 @@ __all__ = [
 ]
 
 # the compiled Monte Carlo kernels load on first use, so that `import crlb` stays light
-_MONTECARLO = (
-    "LAW_TASK_VERSION",
-    "AgentTrials",
-    "AnchorTrials",
-    "TrialSummary",
-    "add_blocks",
-    "agent_law_task",
-    "agent_trials",
-    "anchor_law_task",
-    "anchor_trials",
-    "geometry_matrices",
-    "law_study",
-    "link_blocks",
-    "new_agent_gain",
-    "positions_traces",
-    "trace_inverse",
-    "uniform_deployments",
-)
+_MODULES = {
+    "._deployments": ("add_blocks", "geometry_matrices", "link_blocks", "uniform_deployments"),
+    "._traces": ("positions_traces", "trace_inverse"),
+    "._trials": (
+        "AgentTrials",
+        "AnchorTrials",
+        "TrialSummary",
+        "agent_trials",
+        "anchor_trials",
+        "new_agent_gain",
+    ),
+    "._study": ("LAW_TASK_VERSION", "agent_law_task", "anchor_law_task", "law_study"),
+}
 __getattr__, __dir__ = lazy_attributes(
-    __name__, dict.fromkeys(_MONTECARLO, "._montecarlo"), globals()
+    __name__, {name: mod for mod, names in _MODULES.items() for name in names}, globals()
 )

@@ -20,7 +20,6 @@ from crlb import (
 )
 from crlb.design._placement import (
     _candidate_links,
-    _inverse,
     _score_candidates,
     bound_at,
     bound_map,
@@ -29,6 +28,7 @@ from crlb.design._placement import (
     placement_objective,
     plot_bound_map,
 )
+from crlb.linalg import dense_inverse as _inverse
 
 # The bound map and the greedy's Woodbury scores are exact linear algebra: they differ
 # from the dense route only by round-off, ~1e-15 relative per operation on matrices of
@@ -244,8 +244,8 @@ def test_woodbury_scores_equal_refactoring_every_candidate():
     agents, sites, anchors = tiny_case(11, n_agents=7, n_sites=10)
     R, g = 6.5, 2.5
     F = g * geometry_matrix(deployment_graph(agents, anchors, R))
-    C, exact = _inverse(F, 1e-10)
-    assert exact
+    C = _inverse(F, 1e-10)
+    assert C is not None  # nonsingular: the exact inverse, never a regularized one
     K, u, mask = _candidate_links(agents, sites, R, None, g)
     dmse, dlogdet = _score_candidates(C, K, np.where(mask[..., None], u, 0.0), chunk=3)
     base = np.diag(C)[:7] + np.diag(C)[7:]

@@ -11,8 +11,7 @@ import pytest
 
 from crlb.errors import InvalidParameterError
 from crlb.fisher import geometry_matrix
-from crlb.scaling import rho_torus, schur_complement
-from crlb.scaling._montecarlo import (
+from crlb.scaling import (
     LAW_TASK_VERSION,
     add_blocks,
     agent_trials,
@@ -23,6 +22,8 @@ from crlb.scaling._montecarlo import (
     link_blocks,
     new_agent_gain,
     positions_traces,
+    rho_torus,
+    schur_complement,
     trace_inverse,
     uniform_deployments,
 )
