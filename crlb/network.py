@@ -61,6 +61,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from crlb._lib.torus import min_image
 from crlb._lib.validate import integer, positive
 
 from .errors import InvalidNetworkError, InvalidParameterError
@@ -269,7 +270,7 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
             in_plane[:] = True
         axes = np.flatnonzero(np.isfinite(box))
         sub = diff[np.ix_(in_plane, axes)]
-        diff[np.ix_(in_plane, axes)] = sub - box[axes] * np.round(sub / box[axes])
+        diff[np.ix_(in_plane, axes)] = min_image(sub, box[axes])
 
     params: dict[str, NDArray[np.float64]] = {}
     for j, name in enumerate(modality_names):

@@ -73,6 +73,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crlb._lib.jsonio import json_ready
+from crlb._lib.torus import min_image
 from crlb._lib.validate import integer, real
 from crlb.errors import InvalidParameterError
 from crlb.fisher import fisher_matrix
@@ -360,7 +361,7 @@ def error_vectors(estimate: NDArray[np.float64], sim: Simulation, *, wrap: bool 
     d = np.asarray(estimate, dtype=float) - sim.truth
     if wrap:
         L = sim.scenario.road_length
-        d[..., 0] -= L * np.round(d[..., 0] / L)
+        min_image(d, (L, math.inf), out=d)
     return d
 
 

@@ -115,6 +115,7 @@ import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
+from crlb._lib.torus import min_image
 from crlb._lib.validate import fraction, integer, real
 from crlb.errors import InvalidParameterError
 from crlb.gnss import Almanac, read_yuma
@@ -645,7 +646,7 @@ def simulate(scenario: Scenario | None = None, rng=None) -> Simulation:
     for t in range(T):
         # true distances of every candidate pair
         d = truth[t, ia] - truth[t, ib]
-        d[:, 0] -= L * np.round(d[:, 0] / L)
+        min_image(d, (L, math.inf), out=d)
         r_v2v = np.hypot(d[:, 0], d[:, 1])
         rel = sat_enu[t][None, :, :] - np.concatenate([truth[t], np.zeros((N, 1))], 1)[:, None]
         r_sat = np.linalg.norm(rel, axis=2)  # (N, S)
