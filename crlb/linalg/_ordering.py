@@ -191,6 +191,141 @@ def _min_cover(U, V, indptr, indices, member, tag, level, lv, loc, insep):
 
 
 @njit(cache=True)
+def _split_components(lo, hi, nreach, perm, indptr, indices, member, tag, level, queue, buf, stack):
+    """Reorder ``perm[lo:hi]`` (not connected) component by component and push each part.
+
+    The first component (``nreach`` vertices) is already in ``queue``; the
+    others are found by breadth-first searches. ``stack`` is ``(lo, hi, top)``
+    arrays; returns the new top.
+    """
+    stack_lo, stack_hi, top = stack
+    pos = 0
+    for q in range(nreach):
+        buf[pos] = queue[q]
+        pos += 1
+    stack_lo[top] = lo
+    stack_hi[top] = lo + nreach
+    top += 1
+    start = lo + nreach
+    for q in range(lo, hi):
+        v = perm[q]
+        if level[v] < 0:
+            nr, _ = _bfs(v, indptr, indices, member, tag, level, buf[pos:])
+            pos += nr
+            stack_lo[top] = start
+            stack_hi[top] = start + nr
+            top += 1
+            start += nr
+    for q in range(hi - lo):
+        perm[lo + q] = buf[q]
+    return top
+
+
+@njit(cache=True)
+def _peripheral_levels(root, nlev, size, indptr, indices, member, tag, level, queue):
+    """Level structure from a pseudo-peripheral vertex (George-Liu); returns its depth.
+
+    Restarts from a vertex of minimum degree in the last level while the
+    eccentricity grows; the level structure of the last root is left in
+    ``level`` / ``queue``.
+    """
+    for _it in range(2):
+        cand = -1
+        bestdeg = 1 << 60
+        q = size - 1
+        while q >= 0 and level[queue[q]] == nlev - 1:
+            dg = _degree_in(queue[q], indptr, indices, member, tag)
+            if dg < bestdeg:
+                bestdeg = dg
+                cand = queue[q]
+            q -= 1
+        for q in range(size):
+            level[queue[q]] = -1
+        _, nl = _bfs(cand, indptr, indices, member, tag, level, queue)
+        if nl > nlev:
+            nlev = nl
+            root = cand
+            continue
+        if nl < nlev:  # keep the deeper structure of the previous root
+            for q in range(size):
+                level[queue[q]] = -1
+            _, nlev = _bfs(root, indptr, indices, member, tag, level, queue)
+        break
+    return nlev
+
+
+@njit(cache=True)
+def _best_level(size, nlev, indptr, indices, member, tag, level, queue, flag):
+    """The level whose separator minimises size times an imbalance penalty.
+
+    Flags (``flag[v]``) the vertices of each level that touch the next one
+    (the candidate separator ``S_l``); returns ``(l, cnt, sep)`` with the
+    vertices and flagged vertices per level, ``l = -1`` if no level splits.
+    """
+    cnt = np.zeros(nlev + 1, dtype=np.int64)  # vertices per level
+    sep = np.zeros(nlev + 1, dtype=np.int64)  # candidate separator size per level
+    for q in range(size):
+        v = queue[q]
+        lv = level[v]
+        cnt[lv] += 1
+        f = False
+        for p in range(indptr[v], indptr[v + 1]):
+            w = indices[p]
+            if member[w] == tag and level[w] == lv + 1:
+                f = True
+                break
+        flag[v] = f
+        if f:
+            sep[lv] += 1
+    best_l = -1
+    best_cost = np.inf
+    below = 0
+    for lv in range(nlev - 1):
+        a = below + cnt[lv] - sep[lv]  # part A: levels < lv and unflagged of lv
+        b = size - below - cnt[lv]
+        below += cnt[lv]
+        if a == 0 or b == 0:
+            continue
+        small = min(a, b)
+        large = max(a, b)
+        cost = sep[lv] * (1.0 + (large / small - 1.0) ** 2 * 0.125)
+        if cost < best_cost:
+            best_cost = cost
+            best_l = lv
+    return best_l, cnt, sep
+
+
+@njit(cache=True)
+def _arrange_parts(lo, size, best_l, perm, level, queue, insep):
+    """Write the segment as ``[A | B | S]``; returns the sizes of A and B."""
+    na = 0
+    nb = 0
+    for q in range(size):
+        v = queue[q]
+        if insep[v]:
+            continue
+        if level[v] <= best_l:
+            na += 1
+        else:
+            nb += 1
+    ia = lo
+    ib = lo + na
+    isep = lo + na + nb
+    for q in range(size):
+        v = queue[q]
+        if insep[v]:
+            perm[isep] = v
+            isep += 1
+        elif level[v] <= best_l:
+            perm[ia] = v
+            ia += 1
+        else:
+            perm[ib] = v
+            ib += 1
+    return na, nb
+
+
+@njit(cache=True)
 def _nested_dissection(n, indptr, indices, leaf_size):
     perm = np.arange(n)
     member = np.full(n, -1, dtype=np.int64)
@@ -202,7 +337,6 @@ def _nested_dissection(n, indptr, indices, leaf_size):
     buf = np.empty(n, dtype=np.int64)
     stack_lo = np.empty(2 * n + 2, dtype=np.int64)
     stack_hi = np.empty(2 * n + 2, dtype=np.int64)
-    top = 0
     stack_lo[0] = 0
     stack_hi[0] = n
     top = 1
@@ -219,96 +353,22 @@ def _nested_dissection(n, indptr, indices, leaf_size):
             v = perm[q]
             member[v] = tag
             level[v] = -1
-        # ---- connected components of the part
         nreach, nlev = _bfs(perm[lo], indptr, indices, member, tag, level, queue)
-        if nreach < size:
-            # split into components: write them consecutively into buf
-            pos = 0
-            comp_start = lo
-            for q in range(nreach):
-                buf[pos] = queue[q]
-                pos += 1
-            stack_lo[top] = comp_start
-            stack_hi[top] = comp_start + nreach
-            top += 1
-            comp_start += nreach
-            for q in range(lo, hi):
-                v = perm[q]
-                if level[v] < 0:
-                    nr, _ = _bfs(v, indptr, indices, member, tag, level, buf[pos:])
-                    pos += nr
-                    stack_lo[top] = comp_start
-                    stack_hi[top] = comp_start + nr
-                    top += 1
-                    comp_start += nr
-            for q in range(size):
-                perm[lo + q] = buf[q]
+        if nreach < size:  # not connected: order the components one after another
+            stack = (stack_lo, stack_hi, top)
+            top = _split_components(
+                lo, hi, nreach, perm, indptr, indices, member, tag, level, queue, buf, stack
+            )
             continue
-        # ---- pseudo-peripheral vertex (George-Liu): restart from a vertex of
-        # minimum degree in the last level while the eccentricity grows; the
-        # level structure of the last root is kept in ``level`` / ``queue``
-        root = perm[lo]
-        for _it in range(2):
-            cand = -1
-            bestdeg = 1 << 60
-            q = size - 1
-            while q >= 0 and level[queue[q]] == nlev - 1:
-                dg = _degree_in(queue[q], indptr, indices, member, tag)
-                if dg < bestdeg:
-                    bestdeg = dg
-                    cand = queue[q]
-                q -= 1
-            for q in range(size):
-                level[queue[q]] = -1
-            _, nl = _bfs(cand, indptr, indices, member, tag, level, queue)
-            if nl > nlev:
-                nlev = nl
-                root = cand
-                continue
-            if nl < nlev:  # keep the deeper structure of the previous root
-                for q in range(size):
-                    level[queue[q]] = -1
-                _, nlev = _bfs(root, indptr, indices, member, tag, level, queue)
-            break
+        nlev = _peripheral_levels(perm[lo], nlev, size, indptr, indices, member, tag, level, queue)
         if nlev < 3:
             continue  # (nearly) a clique: no useful separator
-        # ---- candidate separators: vertices of level l that touch level l+1
-        cnt = np.zeros(nlev + 1, dtype=np.int64)  # vertices per level
-        sep = np.zeros(nlev + 1, dtype=np.int64)  # refined separator size per level
-        for q in range(size):
-            v = queue[q]
-            lv = level[v]
-            cnt[lv] += 1
-            f = False
-            for p in range(indptr[v], indptr[v + 1]):
-                w = indices[p]
-                if member[w] == tag and level[w] == lv + 1:
-                    f = True
-                    break
-            flag[v] = f
-            if f:
-                sep[lv] += 1
-        # choose the level minimising separator size times an imbalance penalty
-        best_l = -1
-        best_cost = np.inf
-        below = 0
-        for lv in range(nlev - 1):
-            a = below + cnt[lv] - sep[lv]  # part A: levels < lv and unflagged of lv
-            b = size - below - cnt[lv]
-            below += cnt[lv]
-            if a == 0 or b == 0:
-                continue
-            small = min(a, b)
-            large = max(a, b)
-            cost = sep[lv] * (1.0 + (large / small - 1.0) ** 2 * 0.125)
-            if cost < best_cost:
-                best_cost = cost
-                best_l = lv
+        best_l, cnt, sep = _best_level(size, nlev, indptr, indices, member, tag, level, queue, flag)
         if best_l < 0:
             continue
-        # ---- shrink the separator to a minimum cover of the edges between
-        # levels l and l+1 (both halves stay apart: every such edge has an
-        # end in the cover, and no other edges join the two sides)
+        # shrink the separator to a minimum cover of the edges between levels l and
+        # l+1 (both halves stay apart: every such edge has an end in the cover, and
+        # no other edges join the two sides)
         start = 0
         for lv in range(best_l):
             start += cnt[lv]
@@ -322,31 +382,7 @@ def _nested_dissection(n, indptr, indices, leaf_size):
         for q in range(size):
             insep[queue[q]] = False
         _min_cover(U, V, indptr, indices, member, tag, level, best_l, loc, insep)
-        # ---- rearrange the segment as [A | B | S]
-        na = 0
-        nb = 0
-        for q in range(size):
-            v = queue[q]
-            if insep[v]:
-                continue
-            if level[v] <= best_l:
-                na += 1
-            else:
-                nb += 1
-        ia = lo
-        ib = lo + na
-        isep = lo + na + nb
-        for q in range(size):
-            v = queue[q]
-            if insep[v]:
-                perm[isep] = v
-                isep += 1
-            elif level[v] <= best_l:
-                perm[ia] = v
-                ia += 1
-            else:
-                perm[ib] = v
-                ib += 1
+        na, nb = _arrange_parts(lo, size, best_l, perm, level, queue, insep)
         stack_lo[top] = lo
         stack_hi[top] = lo + na
         top += 1
