@@ -330,14 +330,41 @@ def fisher_matrix(
     modalities : dict, optional
         Extra or replacement measurement models.
     sparse : bool
-        Return a ``scipy.sparse.csr_array``.
+        Return a ``scipy.sparse.csr_array`` (for large networks; the
+        selected inversion of :mod:`crlb.linalg` takes it as it is).
+
+    Returns
+    -------
+    ndarray or csr_array, shape (d N, d N)
+        ``F`` [1/m^2 for range links] in the ordering
+        ``[x_1..x_N, y_1..y_N(, z_1..z_N)]`` of the agents (in the graph's
+        node order); symmetric positive semidefinite.
 
     Raises
     ------
     InvalidNetworkError
-        A link class has no noise model (names the class and an edge).
+        The graph breaks the conventions of :mod:`crlb.network`, or a link
+        class has no noise model (names the class and an edge).
     IrregularDensityError
         A noise model has no finite Fisher information.
+
+    Examples
+    --------
+    One agent, anchors along x and y; the y link is NLOS (sigma = 2 m):
+
+    >>> import networkx as nx
+    >>> from crlb import Gaussian
+    >>> G = nx.Graph()
+    >>> G.add_node("u", pos=(0.0, 0.0))
+    >>> G.add_node("a", pos=(1.0, 0.0), anchor=True)
+    >>> G.add_node("b", pos=(0.0, 1.0), anchor=True)
+    >>> G.add_edge("u", "a", link_class="los")
+    >>> G.add_edge("u", "b", link_class="nlos")
+    >>> fisher_matrix(G, {"los": Gaussian(1.0), "nlos": Gaussian(2.0)})
+    array([[1.  , 0.  ],
+           [0.  , 0.25]])
+    >>> fisher_matrix(G, {"los": Gaussian(1.0), "nlos": Gaussian(2.0)}, sparse=True).shape
+    (2, 2)
     """
     return links_fisher(extract_links(G, modalities), noise, modalities, sparse=sparse)
 

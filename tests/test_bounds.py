@@ -222,3 +222,13 @@ def test_dense_and_sparse_paths_agree(seed):
     assert ok.sum() > 250  # the comparison covers most agents
     # 1e-9 relative: both routes are backward stable; these networks have cond(F) ~ 1e4-1e6
     np.testing.assert_allclose(sparse.covariance[ok], dense.covariance[ok], rtol=1e-9, atol=1e-12)
+
+
+def test_position_bounds_compare_hash_and_stay_read_only():
+    b = network_bounds(anchored_pair_plus_orphans(), Gaussian(1.0), allow_singular=True)
+    c = network_bounds(anchored_pair_plus_orphans(), Gaussian(1.0), allow_singular=True)
+    assert b == b and b != c  # identity equality: no elementwise array comparison
+    assert hash(b) == hash(b) and len({b, c}) == 2
+    for field in (b.rmse, b.covariance, b.localizable):
+        with pytest.raises(ValueError, match="read-only"):
+            field[0] = 0

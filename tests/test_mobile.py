@@ -831,3 +831,15 @@ def test_figure_quick(tmp_path):
     paths = main(tmp_path, quick=True)
     assert {p.suffix for p in paths} == {".png", ".pdf"}
     assert all(p.exists() and p.stat().st_size > 1000 for p in paths)
+
+
+def test_mobile_bounds_compare_hash_and_stay_read_only():
+    from crlb.mobile import block_tridiagonal_bounds
+
+    b = block_tridiagonal_bounds(np.ones((3, 1, 1)), 1.0, dim=1)
+    assert b == b and hash(b) == hash(b)
+    assert b != block_tridiagonal_bounds(np.ones((3, 1, 1)), 1.0, dim=1)
+    with pytest.raises(ValueError, match="read-only"):
+        b.full_rmse[0, 0] = 99.0
+    with pytest.raises(ValueError, match="read-only"):
+        b.causal_cov[0, 0, 0, 0] = 99.0

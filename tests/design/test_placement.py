@@ -349,3 +349,31 @@ def test_greedy_bad_inputs(kwargs, match):
         greedy_placement(
             [[0.0, 0.0], [1.0, 1.0]], [[0, 1.0], [1, 2.0], [2, 0.0], [3, 3.0]], budget, **args
         )
+
+
+def test_placement_compares_hashes_and_stays_read_only():
+    agents, sites, anchors = tiny_case(7)
+    p = greedy_placement(agents, sites, 2, radius=7.0, anchors=anchors)
+    assert p == p and hash(p) == hash(p)
+    with pytest.raises(ValueError, match="read-only"):
+        p.objective[0] = 0.0
+    with pytest.raises(ValueError, match="read-only"):
+        p.bounds.rmse[0] = 0.0
+
+
+def test_singular_start_is_scored_exactly_without_a_ridge():
+    """No anchors: the first pick minimizes the nullity left, then the agents left not
+    localizable, exactly as refactoring each candidate with position_bounds says."""
+    from crlb.linalg import nullity
+
+    agents, sites, _ = tiny_case(21, n_agents=6, n_sites=10, existing=0)
+    R = 6.0
+    keys = []
+    for s in range(len(sites)):
+        F = geometry_matrix(deployment_graph(agents, sites[[s]], R))
+        b = position_bounds(F, allow_singular=True)
+        keys.append(
+            (nullity(F), int((~b.localizable).sum()), float((b.rmse[b.localizable] ** 2).sum()))
+        )
+    p = greedy_placement(agents, sites, 1, radius=R)
+    assert keys[p.chosen[0]] == min(keys)

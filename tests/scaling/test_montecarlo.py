@@ -340,3 +340,16 @@ def test_law_study_input_errors():
         law_study("agents", CASES, [5, 5])
     with pytest.raises(InvalidParameterError, match=r"radius must be > 0"):
         law_study("anchors", [{**CASES[0], "radius": 0.0}], [5])
+
+
+def test_trial_results_compare_hash_and_stay_read_only():
+    t = anchor_trials(8, 3, radius=0.6, size=1.0, n_new_anchors=[0, 5], n_deployments=6, rng=2)
+    a = agent_trials(8, 3, radius=0.6, size=1.0, n_new_agents=[0, 5], n_deployments=6, rng=2)
+    s = t.summary()
+    for r in (t, a, s):
+        assert r == r and hash(r) == hash(r)
+    assert t != anchor_trials(8, 3, radius=0.6, size=1.0, n_new_anchors=[0, 5],
+                              n_deployments=6, rng=2)  # fmt: skip
+    for arr in (t.exact, a.gain, s.exact_mean):
+        with pytest.raises(ValueError, match="read-only"):
+            arr.flat[0] = 0.0
