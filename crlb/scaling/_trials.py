@@ -327,6 +327,11 @@ def _summarize(levels, exact, law, localizable) -> TrialSummary:
     )
 
 
+def _link_probability(params: dict) -> float:
+    """rho of a driver's field: :func:`rho_torus` or :func:`rho_square` at its radius and size."""
+    return (rho_torus if params["torus"] else rho_square)(params["radius"], params["size"])
+
+
 class _Setup(NamedTuple):
     levels: NDArray[np.intp]
     N: int
@@ -397,8 +402,7 @@ class AnchorTrials:
 
     def rho(self) -> float:
         """The exact mean probability of a link: :func:`rho_torus` or :func:`rho_square`."""
-        p = self.params
-        return (rho_torus if p["torus"] else rho_square)(p["radius"], p["size"])
+        return _link_probability(self.params)
 
     def law(self, rho: float, g: float = 1.0) -> NDArray[np.float64]:
         """Theorem 2 on each deployment, (B, K) [m^2]; NaN where skipped."""
@@ -511,8 +515,7 @@ class AgentTrials:
 
     def rho(self) -> float:
         """Mean probability of a link: 1 for full connectivity, else rho_torus / rho_square."""
-        p = self.params
-        return (rho_torus if p["torus"] else rho_square)(p["radius"], p["size"])
+        return _link_probability(self.params)
 
     def law(self, rho: float, g: float = 1.0) -> NDArray[np.float64]:
         """Theorem 3's trace on each deployment, (B, K) [m^2]; NaN where skipped.
