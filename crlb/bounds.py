@@ -141,7 +141,17 @@ def position_bounds(
     NotLocalizableError
         Some agents' bound is infinite and ``allow_singular`` is False.
     InvalidParameterError
-        F is not square, symmetric, finite, or positive semidefinite.
+        F is not square, symmetric, finite, or positive semidefinite, or
+        ``rtol`` is outside ``(0, 1)``.
+
+    Examples
+    --------
+    Agent 0 is fixed by two anchors; agent 1 can slide along y:
+
+    >>> F = np.diag([1.0, 1.0, 1.0, 0.0])  # [x_0, x_1, y_0, y_1]
+    >>> b = position_bounds(F, allow_singular=True)
+    >>> b.localizable.tolist(), b.rmse.tolist()
+    ([True, False], [1.4142135623730951, inf])
     """
     check_rtol(rtol)
     if sp.issparse(F):
