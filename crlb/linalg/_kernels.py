@@ -105,19 +105,20 @@ def _mm_tn(A, B):
 
 
 @njit(cache=True)
-def _partial_ldl(A, ns, fdiag, force, D, neg, uncertain, kappa):
+def _partial_ldl(A, ns, fdiag, trusted, D, neg, uncertain, kappa):
     """Eliminate the first ``ns`` rows/columns of the symmetric front ``A`` in place.
 
     On return ``A[:ns, :]`` holds ``U = L^T`` (unit upper: strictly upper
     part of ``A[:ns, :ns]`` and all of ``A[:ns, ns:]``) and ``D[:ns]`` the
     pivots. ``kappa`` is the largest ``F_kk / d_k`` over the nonzero pivots
-    eliminated so far below this front (its descendants). A pivot ``d_j <= 0``,
-    or one with ``force[j]`` (certified round-off), is set to 0 with its row
-    of ``U``; it is recorded in ``neg[j]`` when below ``-NEG_FACTOR tol_j``
-    (suspected indefinite input, verified later), with
-    ``tol_j = NOISE_C eps kappa F_jj`` the pivot's round-off. A positive pivot
-    ``<= tol_j`` is kept and flagged in ``uncertain[j]`` (certified later, see
-    :mod:`crlb.linalg._singular`). Returns the updated ``kappa``.
+    eliminated so far below this front (its descendants), and
+    ``tol_j = NOISE_C eps kappa F_jj`` the round-off of pivot ``j``. A pivot
+    ``d_j <= 0`` is set to 0 with its row of ``U`` and recorded in ``neg[j]``
+    when below ``-NEG_FACTOR tol_j`` (suspected indefinite input, verified
+    later). A positive pivot ``<= tol_j`` that is not ``trusted[j]`` (already
+    certified genuine) is set to 0 too, provisionally, and its value recorded
+    in ``uncertain[j]`` for the certificate of :mod:`crlb.linalg._singular`;
+    it does not raise ``kappa``. Returns the updated ``kappa``.
     ``A[ns:, ns:]`` is not touched (see :func:`_schur`).
     """
     m = A.shape[0]
@@ -131,17 +132,17 @@ def _partial_ldl(A, ns, fdiag, force, D, neg, uncertain, kappa):
                         A[j, c] -= w * A[p, c]
             dj = A[j, j]
             tol = NOISE_C * EPS * kappa * fdiag[j]
-            if dj <= 0.0 or force[j]:
+            if dj <= 0.0 or (dj <= tol and not trusted[j]):
                 if dj < -NEG_FACTOR * tol:
                     neg[j] = dj
+                elif dj > 0.0:
+                    uncertain[j] = dj
                 D[j] = 0.0
                 for c in range(j + 1, m):
                     A[j, c] = 0.0
             else:
-                if dj <= tol:
-                    uncertain[j] = True
-                D[j] = dj
                 kappa = max(kappa, fdiag[j] / dj)
+                D[j] = dj
                 inv = 1.0 / dj
                 for c in range(j + 1, m):
                     A[j, c] *= inv

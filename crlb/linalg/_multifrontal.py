@@ -28,13 +28,25 @@ _PRUNE_TOL = 1.0e-3 * NULL_TOL
 # --------------------------------------------------------------------------- #
 @njit(cache=True)
 def _factorize(
-    sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, rowidx, vals, fdiag, force, uoff, loff
+    sn_fc,
+    sn_ns,
+    sn_rptr,
+    sn_rows,
+    ch_ptr,
+    ch_idx,
+    colptr,
+    rowidx,
+    vals,
+    fdiag,
+    trusted,
+    uoff,
+    loff,
 ):
     nsn = sn_fc.size
     n = fdiag.size
     D = np.zeros(n)
     neg = np.zeros(n)  # negative pivots beyond the tolerance (set to zero)
-    uncertain = np.zeros(n, dtype=np.bool_)  # small positive pivots, to certify
+    uncertain = np.zeros(n)  # small positive pivots (set to zero provisionally), to certify
     X_all = np.empty(uoff[nsn])
     Ainv_all = np.empty(uoff[nsn])
     LhT_all = np.empty(loff[nsn])
@@ -88,7 +100,7 @@ def _factorize(
         for q in range(ch_ptr[s], ch_ptr[s + 1]):
             kin = max(kin, kappa[ch_idx[q]])
         kappa[s] = _partial_ldl(
-            A, ns, fdiag[fc : fc + ns], force[fc : fc + ns], Dl, neg[fc : fc + ns],
+            A, ns, fdiag[fc : fc + ns], trusted[fc : fc + ns], Dl, neg[fc : fc + ns],
             uncertain[fc : fc + ns], kin,
         )  # fmt: skip
         X = _unit_upper_inverse(A, ns)
@@ -329,7 +341,7 @@ class Factor:
     Ainv_all: np.ndarray
     LhT_all: np.ndarray
     neg: np.ndarray  # negative pivots far below zero (set to zero), to check for indefiniteness
-    uncertain: np.ndarray  # small positive pivots that may be round-off, to certify
+    uncertain: np.ndarray  # small positive pivots, set to zero provisionally, to certify
     lower: tuple  # lower triangle of the permuted F in CSC (colptr, rowidx, vals)
 
 
@@ -340,8 +352,9 @@ def permuted_lower(sym: Symbolic, F: sp.csr_array) -> tuple:
     )
 
 
-def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray, force: np.ndarray) -> Factor:
-    """Multifrontal ``L D L^T`` of the permuted ``F``; pivots ``force[j]`` are set to zero."""
+def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray, trusted: np.ndarray) -> Factor:
+    """Multifrontal ``L D L^T`` of the permuted ``F``; pivots ``trusted[j]`` are certified
+    genuine (kept however small)."""
     colptr, rowidx, vals = lower
     status, where, D, neg, uncertain, X_all, Ainv_all, LhT_all = _factorize(
         sym.sn_fc,
@@ -354,7 +367,7 @@ def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray, force: np.ndar
         rowidx,
         vals,
         fdiag_new,
-        force,
+        trusted,
         sym.uoff,
         sym.loff,
     )

@@ -26,13 +26,13 @@ wanted blocks, exactly (up to round-off), in four steps:
    dense blocks ``Z`` on ``J u R`` are kept, and only while the supernodes
    below need them.
 4. **Singular F.** The rule of :mod:`crlb.linalg._singular`: a pivot that
-   may be round-off (``0 < d_j <= 100 eps kappa_j F_jj``) is certified with
-   ``v = L^{-T} e_j``: it is zero when ``d_j <= 1e3 eps |v|^T |F| |v|``, and
-   the factorization is then repeated with that pivot set to zero (rarely
-   more than once). A zero pivot gets a zero column of ``L`` and ``1 / d_j``
-   is replaced by ``0``; a pivot far below zero is zeroed too and then
-   checked: only a certificate ``x^T F x < 0`` (beyond round-off, for
-   ``x = L^{-T} e_j``) makes ``F`` indefinite. Then ``G = L^{-T} D^+ L^{-1}``
+   may be round-off (``0 < d_j <= 100 eps kappa_j F_jj``) is set to zero and
+   certified with ``v = L^{-T} e_j``: it stays zero when
+   ``d_j <= 1e3 eps |v|^T |F| |v|``; otherwise it is genuine, and the
+   factorization is repeated keeping it (rare). A zero pivot gets a zero
+   column of ``L`` and ``1 / d_j`` is replaced by ``0``; a pivot far below
+   zero is zeroed too and then checked: only a certificate ``x^T F x < 0``
+   (beyond round-off, for ``x = L^{-T} e_j``) makes ``F`` indefinite. Then ``G = L^{-T} D^+ L^{-1}``
    is a generalized inverse (``F G F = F``), whose blocks equal those of the
    pseudo-inverse for every identifiable agent. The null space of ``F`` is
    spanned by ``v_j = L^{-T} e_j`` for the zero pivots ``j``; a coordinate
@@ -110,28 +110,34 @@ def _roundoff_pivots(sym: Symbolic, fac: Factor, candidates: np.ndarray) -> np.n
     zero = np.zeros(candidates.size, dtype=bool)
     for i, j in enumerate(candidates):
         _, scale = _certificate(sym, fac, int(j), first)
-        zero[i] = fac.D[j] <= CERT * EPS * scale
+        zero[i] = fac.uncertain[j] <= CERT * EPS * scale
     return zero
 
 
 def _certified_factor(sym: Symbolic, F: sp.csr_array, fdiag: np.ndarray) -> Factor:
-    """Factor, certify the uncertain pivots, refactor with the round-off ones set to zero."""
+    """Factor and certify the uncertain pivots; refactor while some prove genuine.
+
+    An uncertain pivot is set to zero provisionally. When the certificate
+    says it is round-off, that stands (usually the only pass); when it says
+    the pivot is genuine, the pivot is trusted and the matrix is factored
+    again (which may make later pivots uncertain in turn).
+    """
     lower = permuted_lower(sym, F)
     fdiag_new = fdiag[sym.dof_order]
-    force = np.zeros(sym.n, dtype=bool)
-    checked = np.zeros(sym.n, dtype=bool)
+    trusted = np.zeros(sym.n, dtype=bool)
+    zero = np.zeros(sym.n, dtype=bool)  # certified round-off
     for _ in range(_MAX_PASSES):
-        fac = factorize(sym, lower, fdiag_new, force)
+        fac = factorize(sym, lower, fdiag_new, trusted)
         _verify_negative_pivots(sym, fac, fdiag)
-        cand = np.flatnonzero(fac.uncertain & ~checked)
+        cand = np.flatnonzero((fac.uncertain > 0) & ~zero)
         if cand.size == 0:
             return fac
-        checked[cand] = True
-        zero = _roundoff_pivots(sym, fac, cand)
-        if not zero.any():
+        roundoff = _roundoff_pivots(sym, fac, cand)
+        zero[cand[roundoff]] = True
+        if roundoff.all():
             return fac
-        force[cand[zero]] = True
-    return factorize(sym, lower, fdiag_new, force)  # pragma: no cover - never seen
+        trusted[cand[~roundoff]] = True
+    return factorize(sym, lower, fdiag_new, trusted | ~zero)  # pragma: no cover - never seen
 
 
 def _verify_negative_pivots(sym: Symbolic, fac: Factor, fdiag: np.ndarray, most: int = 16):
