@@ -342,13 +342,21 @@ def inverse_diagonal_blocks(
     return cov, ok
 
 
-def _inverse_diagonal_blocks(F, blocks, *, rtol=DEFAULT_RTOL, method="auto"):
-    """:func:`inverse_diagonal_blocks` also returning the symbolic analysis (timings)."""
+def _inverse_diagonal_blocks(F, blocks, *, rtol=DEFAULT_RTOL, method="auto", checked=False):
+    """:func:`inverse_diagonal_blocks` also returning the symbolic analysis (timings).
+
+    ``checked=True``: ``F`` is a dense array already validated (symmetric, finite,
+    nonnegative diagonal with zero rows where it is zero) by the caller.
+    """
     if method not in ("auto", "sparse", "dense"):
         raise InvalidParameterError(f"method must be 'auto', 'sparse' or 'dense', got {method!r}")
     check_rtol(rtol)
     t0 = time.perf_counter()
-    F, fdiag = _check_matrix(F)
+    if checked:
+        F = sp.csr_array(F)
+        fdiag = F.diagonal()
+    else:
+        F, fdiag = _check_matrix(F)
     n = F.shape[0]
     b = _check_blocks(blocks, n)
     t_check = time.perf_counter() - t0

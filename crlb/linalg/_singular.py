@@ -164,6 +164,13 @@ def _check_dense(F: NDArray[np.float64]) -> None:
         raise InvalidParameterError(
             f"F is not positive semidefinite: F[{int(np.argmin(diag))}] < 0"
         )
+    empty = np.flatnonzero(diag == 0)
+    if empty.size and np.any(F[empty] != 0):
+        i = int(empty[np.flatnonzero(np.any(F[empty] != 0, axis=1))[0]])
+        j = int(np.flatnonzero(F[i])[0])
+        raise InvalidParameterError(
+            f"F is not positive semidefinite: F[{i}, {i}] = 0 but F[{i}, {j}] = {F[i, j]:.3e} != 0"
+        )
 
 
 def dense_inverse_blocks(
@@ -215,9 +222,12 @@ def dense_inverse_blocks(
             ok = identifiable(np.diagonal(cov, axis1=1, axis2=2), rtol).all(axis=1)
             ss = s[blocks]
             return cov / ss[:, :, None] / ss[:, None, :], ok
-    from ._selinv import inverse_diagonal_blocks  # numba: only for the singular case
+    from ._selinv import _inverse_diagonal_blocks  # numba: only for the singular case
 
-    return inverse_diagonal_blocks(0.5 * (F + F.T), blocks, rtol=rtol, method="dense")
+    cov, ok, _ = _inverse_diagonal_blocks(
+        0.5 * (F + F.T), blocks, rtol=rtol, method="dense", checked=True
+    )
+    return cov, ok
 
 
 def _unit_cholesky(F: NDArray[np.float64]):
