@@ -38,7 +38,7 @@ HERE = Path(__file__).resolve().parent
 def _generator():
     """``random_geometric_fisher`` from the test module (one definition of the test matrices)."""
     spec = importlib.util.spec_from_file_location(
-        "test_selinv", HERE.parent / "tests" / "test_selinv.py"
+        "test_selinv", HERE.parent / "tests" / "linalg" / "test_selinv.py"
     )
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
