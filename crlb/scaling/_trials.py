@@ -327,9 +327,19 @@ def _summarize(levels, exact, law, localizable) -> TrialSummary:
     )
 
 
-def _link_probability(params: dict) -> float:
-    """rho of a driver's field: :func:`rho_torus` or :func:`rho_square` at its radius and size."""
-    return (rho_torus if params["torus"] else rho_square)(params["radius"], params["size"])
+class _Trials:
+    """What both trial results share: read-only arrays and the field's link probability."""
+
+    params: dict
+
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
+
+    def rho(self) -> float:
+        """The exact mean probability of a link: :func:`rho_torus` or :func:`rho_square`
+        at the field's radius and size (1 for full connectivity)."""
+        p = self.params
+        return (rho_torus if p["torus"] else rho_square)(p["radius"], p["size"])
 
 
 class _Setup(NamedTuple):
@@ -373,7 +383,7 @@ def _setup(
 
 
 @dataclass(frozen=True, eq=False)
-class AnchorTrials:
+class AnchorTrials(_Trials):
     """Exact traces after adding anchors, with what Theorem 2 needs to predict them.
 
     Attributes
@@ -396,13 +406,6 @@ class AnchorTrials:
     eigenvalues: NDArray[np.float64]
     localizable: NDArray[np.bool_]
     params: dict = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        freeze_arrays(self)
-
-    def rho(self) -> float:
-        """The exact mean probability of a link: :func:`rho_torus` or :func:`rho_square`."""
-        return _link_probability(self.params)
 
     def law(self, rho: float, g: float = 1.0) -> NDArray[np.float64]:
         """Theorem 2 on each deployment, (B, K) [m^2]; NaN where skipped."""
@@ -480,7 +483,7 @@ def anchor_trials(
 
 
 @dataclass(frozen=True, eq=False)
-class AgentTrials:
+class AgentTrials(_Trials):
     """Exact traces after adding agents, with what Theorem 3 needs to predict them.
 
     Attributes
@@ -509,13 +512,6 @@ class AgentTrials:
     localizable: NDArray[np.bool_]
     agents: NDArray[np.float64]
     params: dict = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        freeze_arrays(self)
-
-    def rho(self) -> float:
-        """Mean probability of a link: 1 for full connectivity, else rho_torus / rho_square."""
-        return _link_probability(self.params)
 
     def law(self, rho: float, g: float = 1.0) -> NDArray[np.float64]:
         """Theorem 3's trace on each deployment, (B, K) [m^2]; NaN where skipped.
