@@ -40,6 +40,7 @@ True
 from __future__ import annotations
 
 import json
+import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -51,6 +52,7 @@ from numpy.typing import NDArray
 
 from crlb._lib.frozen import freeze_arrays, readonly
 from crlb._lib.jsonio import json_ready
+from crlb._lib.torus import min_image
 from crlb.mobile import MobileBounds
 from crlb.plotting import plot_run, save_figure
 from crlb.sweep import task as sweep_task
@@ -102,7 +104,7 @@ def error_vectors(estimate: NDArray[np.float64], sim: Simulation, *, wrap: bool 
     d = np.asarray(estimate, dtype=float) - sim.truth
     if wrap:
         L = sim.scenario.road_length
-        d[..., 0] -= L * np.round(d[..., 0] / L)
+        min_image(d, (L, math.inf), out=d)
     return d
 
 

@@ -20,7 +20,6 @@ from crlb import (
 )
 from crlb.design._placement import (
     _candidate_links,
-    _inverse,
     _score_candidates,
     bound_at,
     bound_map,
@@ -28,6 +27,7 @@ from crlb.design._placement import (
     greedy_placement,
     placement_objective,
 )
+from crlb.linalg import dense_inverse as _inverse
 
 # The bound map and the greedy's Woodbury scores are exact linear algebra: they differ
 # from the dense route only by round-off, ~1e-15 relative per operation on matrices of
@@ -232,8 +232,8 @@ def test_woodbury_scores_equal_refactoring_every_candidate():
     agents, sites, anchors = tiny_case(11, n_agents=7, n_sites=10)
     R, g = 6.5, 2.5
     F = g * geometry_matrix(deployment_graph(agents, anchors, R))
-    C, exact = _inverse(F, 1e-10)
-    assert exact
+    C = _inverse(F, 1e-10)
+    assert C is not None  # nonsingular: the exact inverse, never a regularized one
     K, u, mask = _candidate_links(agents, sites, R, None, g)
     dmse, dlogdet = _score_candidates(C, K, np.where(mask[..., None], u, 0.0), chunk=3)
     base = np.diag(C)[:7] + np.diag(C)[7:]
@@ -337,3 +337,31 @@ def test_greedy_bad_inputs(kwargs, match):
         greedy_placement(
             [[0.0, 0.0], [1.0, 1.0]], [[0, 1.0], [1, 2.0], [2, 0.0], [3, 3.0]], budget, **args
         )
+
+
+def test_placement_compares_hashes_and_stays_read_only():
+    agents, sites, anchors = tiny_case(7)
+    p = greedy_placement(agents, sites, 2, radius=7.0, anchors=anchors)
+    assert p == p and hash(p) == hash(p)
+    with pytest.raises(ValueError, match="read-only"):
+        p.objective[0] = 0.0
+    with pytest.raises(ValueError, match="read-only"):
+        p.bounds.rmse[0] = 0.0
+
+
+def test_singular_start_is_scored_exactly_without_a_ridge():
+    """No anchors: the first pick minimizes the nullity left, then the agents left not
+    localizable, exactly as refactoring each candidate with position_bounds says."""
+    from crlb.linalg import nullity
+
+    agents, sites, _ = tiny_case(21, n_agents=6, n_sites=10, existing=0)
+    R = 6.0
+    keys = []
+    for s in range(len(sites)):
+        F = geometry_matrix(deployment_graph(agents, sites[[s]], R))
+        b = position_bounds(F, allow_singular=True)
+        keys.append(
+            (nullity(F), int((~b.localizable).sum()), float((b.rmse[b.localizable] ** 2).sum()))
+        )
+    p = greedy_placement(agents, sites, 1, radius=R)
+    assert keys[p.chosen[0]] == min(keys)

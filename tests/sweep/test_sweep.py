@@ -393,8 +393,8 @@ def test_store_refuses_another_study(tmp_path):
 # The fingerprint strings crlb 0.1 stores hold (module:qualname before the subpackage
 # layout, `git show 4e89f05~1:crlb/sweep.py`), and the tasks that carry them now.
 OLD_TASK_NAMES = {
-    ("crlb.scaling._montecarlo", "anchor_law_task"): "crlb.montecarlo:anchor_law_task",
-    ("crlb.scaling._montecarlo", "agent_law_task"): "crlb.montecarlo:agent_law_task",
+    ("crlb.scaling._study", "anchor_law_task"): "crlb.montecarlo:anchor_law_task",
+    ("crlb.scaling._study", "agent_law_task"): "crlb.montecarlo:agent_law_task",
     ("crlb.design._design", "design_task"): "crlb.design:design_task",
     ("crlb.vehicular._experiment", "section6_task"): "crlb.simulate:section6_task",
     ("crlb.sweep", "gaussian_mean_task"): "crlb.sweep:gaussian_mean_task",
