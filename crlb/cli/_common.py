@@ -45,20 +45,17 @@ def add_noise_flags(p: argparse.ArgumentParser, *, alpha_many: bool = False) -> 
 
 def noise_components(args: argparse.Namespace):
     """LOS and NLOS models from the flags (the Gaussian NLOS matches the ex-Gaussian's moments)."""
-    from crlb.noise import ExGaussian, Gaussian
+    from crlb.noise import paper_mixture
 
-    los = Gaussian(args.sigma)
-    nlos = ExGaussian(args.sigma, tau=args.tau)
-    if args.nlos == "gaussian":
-        nlos = Gaussian(float(np.sqrt(nlos.var)), loc=nlos.mean)
-    return los, nlos
+    los = paper_mixture(1.0, args.sigma, tau=args.tau)
+    return los, paper_mixture(0.0, args.sigma, tau=args.tau, nlos=args.nlos)
 
 
 def noise_mixture(alpha: float, args: argparse.Namespace):
     """The LOS/NLOS mixture of LOS fraction ``alpha`` with the flags' components."""
-    from crlb.noise import los_nlos
+    from crlb.noise import paper_mixture
 
-    return los_nlos(alpha, *noise_components(args))
+    return paper_mixture(alpha, args.sigma, tau=args.tau, nlos=args.nlos)
 
 
 def emit(args: argparse.Namespace, payload: dict, text: str) -> None:

@@ -18,7 +18,7 @@ Examples
 """
 
 from ._base import NoiseModel
-from ._models import ExGaussian, Exponential, Gaussian, Mixture, Uniform, los_nlos
+from ._models import ExGaussian, Exponential, Gaussian, Mixture, Uniform, los_nlos, paper_mixture
 from ._spec import load_noise_file, noise_from_spec
 
 __all__ = [
@@ -31,4 +31,5 @@ __all__ = [
     "load_noise_file",
     "los_nlos",
     "noise_from_spec",
+    "paper_mixture",
 ]

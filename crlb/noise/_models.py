@@ -51,7 +51,15 @@ from crlb.errors import InvalidParameterError, NoScipyEquivalentError
 
 from ._base import NoiseModel, as_array, finish, random_variable
 
-__all__ = ["ExGaussian", "Exponential", "Gaussian", "Mixture", "Uniform", "los_nlos"]
+__all__ = [
+    "ExGaussian",
+    "Exponential",
+    "Gaussian",
+    "Mixture",
+    "Uniform",
+    "los_nlos",
+    "paper_mixture",
+]
 
 _LOG_SQRT_2PI = 0.5 * math.log(2.0 * math.pi)
 _SQRT2 = math.sqrt(2.0)
@@ -498,6 +506,62 @@ def los_nlos(alpha: float, los: NoiseModel, nlos: NoiseModel) -> Mixture:
     """
     a = fraction("los_nlos: alpha", alpha)
     return Mixture((los, nlos), weights=(a, 1.0 - a))
+
+
+def paper_mixture(
+    alpha: float, sigma: float, *, tau: float, nlos: str = "exgaussian"
+) -> NoiseModel:
+    """The paper's ranging noise: LOS ``N(0, sigma^2)``, NLOS the same plus an excess delay.
+
+    The one place the command line, the vehicular scenario and the checks
+    build the model of Section II from ``(alpha, sigma, tau)``.
+
+    Parameters
+    ----------
+    alpha : float
+        LOS fraction, in [0, 1].
+    sigma : float
+        Standard deviation of the Gaussian part [m]; > 0.
+    tau : float, keyword-only
+        Mean excess delay of an NLOS reading [m]; > 0.
+    nlos : {"exgaussian", "gaussian"}, keyword-only
+        ``"exgaussian"``: the NLOS noise is ``N(0, sigma^2)`` plus an
+        exponential of mean ``tau`` (the paper's model); ``"gaussian"``: the
+        Gaussian with the same mean ``tau`` and variance ``sigma^2 + tau^2``.
+
+    Returns
+    -------
+    NoiseModel
+        The LOS or NLOS model alone when ``alpha`` is 1 or 0, else
+        :func:`los_nlos` of the two.
+
+    Raises
+    ------
+    InvalidParameterError
+        If a parameter is outside its domain or ``nlos`` is not one of the two
+        names.
+
+    Examples
+    --------
+    >>> paper_mixture(0.5, 1.0, tau=5.0).weights
+    (0.5, 0.5)
+    >>> paper_mixture(0.0, 1.0, tau=5.0, nlos="gaussian")
+    Gaussian(sigma=5.0990195135927845, loc=5.0)
+    """
+    a = fraction("paper_mixture: alpha", alpha)
+    los = Gaussian(sigma)
+    delayed = ExGaussian(sigma, tau=tau)
+    if nlos == "gaussian":
+        delayed = Gaussian(math.sqrt(delayed.var), loc=delayed.mean)
+    elif nlos != "exgaussian":
+        raise InvalidParameterError(
+            f"paper_mixture: nlos must be 'exgaussian' or 'gaussian', got {nlos!r}", param="nlos"
+        )
+    if a == 1.0:
+        return los
+    if a == 0.0:
+        return delayed
+    return los_nlos(a, los, delayed)
 
 
 @dataclass(frozen=True)

@@ -128,7 +128,7 @@ from crlb.gnss import (
     gps_nominal,
     read_yuma,
 )
-from crlb.noise import ExGaussian, Gaussian, Mixture, los_nlos
+from crlb.noise import ExGaussian, Gaussian, Mixture, paper_mixture
 
 __all__ = [
     "MPH",
@@ -352,21 +352,13 @@ class Scenario:
         Gaussian(sigma=1.0, loc=0.0)
         """
         return {
-            "veh": _mixture(self.alpha, self.sigma_r, self.tau),
-            "sat": _mixture(self.satellite_alpha, self.sigma_sat, self.tau_sat),
+            "veh": paper_mixture(self.alpha, self.sigma_r, tau=self.tau),
+            "sat": paper_mixture(self.satellite_alpha, self.sigma_sat, tau=self.tau_sat),
         }
 
     def replace(self, **changes) -> Scenario:
         """A copy with some fields changed (validated again)."""
         return dataclasses.replace(self, **changes)
-
-
-def _mixture(alpha: float, sigma: float, tau: float):
-    if alpha == 1.0:
-        return Gaussian(sigma)
-    if alpha == 0.0:
-        return ExGaussian(sigma, tau=tau)
-    return los_nlos(alpha, Gaussian(sigma), ExGaussian(sigma, tau=tau))
 
 
 def _resolve_constellation(spec, week: int | None) -> tuple[tuple[Almanac, int], ...]:

@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from crlb.information import los_nlos_information
-from crlb.noise import ExGaussian, Gaussian
+from crlb.noise import Gaussian, paper_mixture
 from crlb.paper import CheckResult, Row, check_main
 
 SIGMA = 1.0
@@ -51,8 +51,10 @@ TOL = 0.10  # "good approximation": within 10% (brief of issue 3)
 
 def nlos_models(tau: float, sigma: float = SIGMA) -> dict[str, object]:
     """The two NLOS densities of Fig. 5(a): ex-Gaussian and the Gaussian of equal mean, var."""
-    ex = ExGaussian(sigma, tau=tau)
-    return {"ex-Gaussian": ex, "Gaussian": Gaussian(math.sqrt(ex.var), loc=ex.mean)}
+    return {
+        "ex-Gaussian": paper_mixture(0.0, sigma, tau=tau),
+        "Gaussian": paper_mixture(0.0, sigma, tau=tau, nlos="gaussian"),
+    }
 
 
 def curves(tau: float, alpha: np.ndarray) -> dict[str, np.ndarray]:
