@@ -87,7 +87,7 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 from crlb._lib.frozen import freeze_arrays
-from crlb._lib.jsonio import json_label, json_ready
+from crlb._lib.jsonio import json_label, json_ready, numpy_default
 from crlb._lib.validate import integer, is_real, real
 from crlb.linalg import (
     DEFAULT_RTOL,
@@ -599,7 +599,6 @@ def write_mobile(
     (2, {'sigma_ins': 1.0, 'dt': 0.1})
     """
     displacement_sigma(sigma_ins=sigma_ins, dt=dt, sigma_displacement=sigma_displacement)
-    from .network import _json_default
 
     doc: dict = {
         k: v
@@ -607,7 +606,7 @@ def write_mobile(
         if v is not None
     }
     doc["graphs"] = [nx.node_link_data(G, edges="edges") for G in graphs]
-    Path(path).write_text(json.dumps(doc, indent=1, default=_json_default))
+    Path(path).write_text(json.dumps(doc, indent=1, default=numpy_default))
 
 
 def read_mobile(path: str | Path) -> tuple[list[nx.Graph], dict]:

@@ -61,6 +61,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from crlb._lib.jsonio import numpy_default
 from crlb._lib.jsonio import read_json as _read_json
 from crlb._lib.torus import min_image
 from crlb._lib.validate import integer, positive
@@ -460,15 +461,7 @@ def random_network(
 def write_network(G: nx.Graph, path: str | Path) -> None:
     """Write ``G`` as networkx node-link JSON (positions become lists)."""
     data = nx.node_link_data(G, edges="edges")
-    Path(path).write_text(json.dumps(data, indent=1, default=_json_default))
-
-
-def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    raise TypeError(f"cannot write {type(obj).__name__} to JSON")
+    Path(path).write_text(json.dumps(data, indent=1, default=numpy_default))
 
 
 def read_network(path: str | Path) -> nx.Graph:

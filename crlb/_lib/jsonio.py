@@ -27,7 +27,21 @@ import numpy as np
 
 from crlb.errors import CrlbError, InvalidParameterError
 
-__all__ = ["json_label", "json_ready", "read_json"]
+__all__ = ["json_label", "json_ready", "numpy_default", "read_json"]
+
+
+def numpy_default(obj: Any) -> Any:
+    """``default=`` of :func:`json.dumps` for files that may hold numpy scalars and arrays.
+
+    Unlike :func:`json_ready` it keeps infinities as they are (``json.dumps``
+    writes ``Infinity``, which Python's and networkx's readers accept): a
+    network file's ``torus=(100, inf)`` must read back the same.
+    """
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"cannot write {type(obj).__name__} to JSON")
 
 
 def json_ready(obj: Any) -> Any:
