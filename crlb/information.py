@@ -33,12 +33,21 @@ component's ``sigma`` around its centre and of ``tau`` along an exponential
 tail). This reaches 1e-8 relative accuracy (tested against mpmath) for
 :math:`\\sigma \\in [10^{-3}, 10^3]`, :math:`\\tau/\\sigma \\in [0.01, 100]` and
 every :math:`\\alpha \\in [0, 1]`.
+
+Scale: :math:`g` is computed for the model in units of its narrowest length
+scale (``NoiseModel.standardized``: a power of two, so the rescaling is exact)
+and multiplied by :math:`4^{-e}` at the end. Nothing overflows on the way for
+any ``sigma`` and ``tau / sigma`` the models accept; a :math:`g` outside the
+normal float range ``[2.2e-308, 1.8e308]`` (:math:`1/\\sigma^2` for
+:math:`\\sigma` above about 6.7e153 or below 7.5e-155) is refused with
+:class:`~crlb.errors.InvalidParameterError` rather than rounded to 0 or inf.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+import sys
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -86,10 +95,46 @@ def _p_score2(logp: NDArray[np.float64], score: NDArray[np.float64]) -> NDArray[
         return np.exp(logp + 2.0 * np.log(np.abs(score)))
 
 
+def _weighted(weight: NDArray[np.float64], value: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``weight * value``, 0 where the weight is 0 (a score there may be inf or nan)."""
+    return weight * np.where(weight > 0.0, value, 0.0)
+
+
 def _checked(value: NDArray[np.float64] | float, what: str) -> NDArray[np.float64] | float:
     if not np.all(np.isfinite(value)):
         raise CrlbError(f"quadrature of {what} did not give a finite value: {value!r}")
     return value
+
+
+# g * 4**-e is a normal float iff the binary exponent of the result lies here
+# (frexp convention, mantissa in [0.5, 1)).
+_MIN_EXP, _MAX_EXP = sys.float_info.min_exp, sys.float_info.max_exp
+
+
+def _to_units(
+    g_unit: NDArray[np.float64] | float, e: int, what: str, *, underflow: bool = False
+) -> NDArray[np.float64]:
+    """``g_unit * 4**-e`` (exact), refusing a result outside the normal float range.
+
+    With ``underflow`` (for ``dg``, known only to ~1e-13 g anyway) a result
+    below the smallest normal float rounds towards 0 instead of being refused.
+    """
+    g_unit = np.asarray(g_unit, dtype=float)
+    mant, exp = np.frexp(g_unit)
+    exp = exp - 2 * e
+    outside = exp > _MAX_EXP if underflow else (exp > _MAX_EXP) | (exp < _MIN_EXP)
+    bad = (g_unit != 0) & outside
+    if bad.any():
+        i = int(np.flatnonzero(bad.ravel())[0])
+        log10 = (math.log2(abs(float(mant.ravel()[i]))) + float(exp.ravel()[i])) * math.log10(2)
+        side = "above the largest" if exp.ravel()[i] > _MAX_EXP else "below the smallest normal"
+        raise InvalidParameterError(
+            f"{what} is about 1e{log10:.0f} 1/unit^2, {side} float: outside the float range "
+            f"[{sys.float_info.min:.3g}, {sys.float_info.max:.3g}] 1/unit^2 (for a Gaussian, "
+            "sigma in [7.5e-155, 6.7e153]); express the lengths in another unit",
+            param="sigma",
+        )
+    return np.ldexp(mant, exp)
 
 
 def fisher_information(noise: NoiseModel) -> float:
@@ -159,13 +204,16 @@ def _fisher_information_cached(noise: NoiseModel) -> float:
 
 def _fisher_information(noise: NoiseModel) -> float:
     _require_regular("noise", noise)
-    if isinstance(noise, Gaussian):
-        return 1.0 / noise.sigma**2
     if isinstance(noise, Mixture) and len(noise.active()) == 1:
         return fisher_information(noise.active()[0][1])
-    nodes, weights = _quadrature(noise)
-    integrand = _p_score2(np.asarray(noise.logpdf(nodes)), np.asarray(noise.score(nodes)))
-    return float(_checked(math.fsum(weights * integrand), f"g for {noise!r}"))
+    unit, e = noise.standardized()
+    if isinstance(unit, Gaussian):
+        g = 1.0 / unit.sigma**2
+    else:
+        nodes, weights = _quadrature(unit)
+        integrand = _p_score2(np.asarray(unit.logpdf(nodes)), np.asarray(unit.score(nodes)))
+        g = _checked(math.fsum(weights * integrand), f"g for {noise!r}")
+    return float(_to_units(g, e, f"g of {noise!r}"))
 
 
 def _alpha_array(alpha: ArrayLike) -> NDArray[np.float64]:
@@ -246,25 +294,33 @@ def los_nlos_information(
     if np.any(a < 1.0):
         _require_regular("nlos", nlos)
     flat = a.ravel()
-    nodes, weights = _quadrature(Mixture((los, nlos), weights=(0.5, 0.5)))
+    ends = {1.0: los, 0.0: nlos}
+    unit, e = Mixture((los, nlos), weights=(0.5, 0.5)).standardized()
+    what = f"g(alpha) of alpha {los!r} + (1 - alpha) {nlos!r}"
+    los, nlos = unit.components  # the same pair in units of 2**e (scale-free)
+    nodes, weights = _quadrature(unit)
     log_l, log_n = np.asarray(los.logpdf(nodes)), np.asarray(nlos.logpdf(nodes))
     s_l, s_n = np.asarray(los.score(nodes)), np.asarray(nlos.score(nodes))
     with np.errstate(divide="ignore"):  # log(0) = -inf at alpha = 0 or 1: weight 0
         term_l = np.log(flat)[:, None] + log_l
         term_n = np.log1p(-flat)[:, None] + log_n
     logp = np.logaddexp(term_l, term_n)
-    s = np.exp(term_l - logp) * s_l + np.exp(term_n - logp) * s_n
+    shift = np.where(np.isfinite(logp), logp, 0.0)  # p = 0 at a node: both terms weigh 0
+    s = _weighted(np.exp(term_l - shift), s_l) + _weighted(np.exp(term_n - shift), s_n)
     g = _p_score2(logp, s) @ weights
-    for value, model in ((1.0, los), (0.0, nlos)):
+    inner = (flat > 0.0) & (flat < 1.0)
+    g[inner] = _to_units(_checked(g[inner], "g(alpha)"), e, what)
+    for value, model in ends.items():  # one component alone: its own g, in its own scale
         if np.any(flat == value):
             g[flat == value] = fisher_information(model)
-    g = _checked(g, "g(alpha)").reshape(a.shape)
+    g = g.reshape(a.shape)
     if not derivative:
         return g[()] if g.ndim == 0 else g
     p_l, p_n = np.exp(log_l), np.exp(log_n)
     s2 = s * s
-    integrand = p_l * (2.0 * s * s_l - s2) - p_n * (2.0 * s * s_n - s2)
-    dg = _checked(integrand @ weights, "dg/dalpha").reshape(a.shape)
+    integrand = _weighted(p_l, 2.0 * s * s_l - s2) - _weighted(p_n, 2.0 * s * s_n - s2)
+    dg = _checked(integrand @ weights, "dg/dalpha")
+    dg = _to_units(dg, e, "dg/dalpha", underflow=True).reshape(a.shape)
     if g.ndim == 0:
         return g[()], dg[()]
     return g, dg

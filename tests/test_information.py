@@ -417,3 +417,101 @@ def test_g_equals_mean_squared_score_monte_carlo(model) -> None:
     se = np.std(s**2) / math.sqrt(n)
     assert abs(np.mean(s**2) - fisher_information(model)) < 5 * se
     assert abs(np.mean(s)) < 5 * np.std(s) / math.sqrt(n)
+
+
+# ----------------------------------------------- extreme magnitudes (issue 11, class 4)
+
+
+@pytest.mark.parametrize("ratio", [1e-300, 1e-100, 1e-20, 1e-8, 1e-4])
+def test_exgaussian_tiny_ratio_reaches_the_gaussian_limit(ratio: float) -> None:
+    """g Var - 1 = 2 K^6 + O(K^8) (test_near_gaussian_deficiency): below K = 1e-3 it is
+    under 2e-18, so g = 1 / Var to a few ulps; tau = 1e-300 used to overflow."""
+    for sigma in (1.0, 3e-120, 7e140) if ratio > 1e-150 else (1.0, 7e140):
+        p = ExGaussian(sigma, tau=ratio * sigma)
+        assert fisher_information(p) * p.var == pytest.approx(1.0, rel=4e-16)
+
+
+@pytest.mark.parametrize("ratio", [1e3, 1e5, 1e8])
+@pytest.mark.parametrize("alpha", [0.0, 0.5])
+def test_g_against_mpmath_far_outside_the_paper_range(ratio: float, alpha: float) -> None:
+    """tau >> sigma, beyond RATIOS: the same 1e-8 accuracy (measured <= 2e-15)."""
+    ref = mp_reference(alpha, 1.0, ratio)
+    g = fisher_information(los_nlos(alpha, Gaussian(1.0), nlos_of(1.0, ratio)))
+    assert g == pytest.approx(ref, rel=RTOL)
+
+
+def test_exgaussian_huge_ratio_is_the_smoothed_exponential() -> None:
+    """K = tau/sigma -> inf: g sigma tau -> int phi^2/Phi (the exponential's jump smoothed
+    over sigma); the O(1/K) correction has a coefficient below 1, so K = 1e200 and 1e300
+    give the constant to 1e-12. tau = 1e200 used to overflow."""
+    with mp.workdps(30):
+        limit = float(mp.quad(lambda z: mp.npdf(z) ** 2 / mp.ncdf(z), [-mp.inf, -5, 0, 5, mp.inf]))
+    for ratio in (1e200, 1e300):
+        for sigma in (1.0, 1e-5):
+            p = ExGaussian(sigma, tau=ratio * sigma)
+            assert fisher_information(p) * sigma * p.tau == pytest.approx(limit, rel=1e-12)
+
+
+@pytest.mark.parametrize("k", [-510, -300, -37, 0, 41, 200, 505])
+def test_g_is_scale_free_by_powers_of_two(k: int) -> None:
+    """g(2^k sigma, 2^k tau) = 4^-k g(sigma, tau) bit for bit: the model is computed in
+    units of a power of two of its scale, so the rescaling is exact (2^-510 to 2^505: g
+    from 4e306 down to 1e-304)."""
+    s = math.ldexp(1.0, k)
+    for alpha in (0.0, 0.3, 1.0):
+        base = fisher_information(los_nlos(alpha, Gaussian(1.3), ExGaussian(1.3, tau=4.1)))
+        g = fisher_information(los_nlos(alpha, Gaussian(1.3 * s), ExGaussian(1.3 * s, tau=4.1 * s)))
+        assert g == math.ldexp(base, -2 * k)
+        curve, dg = los_nlos_information(
+            [alpha, 0.5], Gaussian(1.3 * s), ExGaussian(1.3 * s, tau=4.1 * s), derivative=True
+        )
+        ref, dref = los_nlos_information(
+            [alpha, 0.5], Gaussian(1.3), ExGaussian(1.3, tau=4.1), derivative=True
+        )
+        np.testing.assert_array_equal(curve, np.ldexp(ref, -2 * k))
+        np.testing.assert_array_equal(dg, np.ldexp(dref, -2 * k))
+
+
+@pytest.mark.parametrize(
+    ("model", "side"),
+    [
+        (Gaussian(1e300), "below the smallest normal"),  # g = 1e-600
+        (Gaussian(1e-300), "above the largest"),
+        (ExGaussian(1e-200, tau=1e-190), "above the largest"),
+        (los_nlos(0.5, Gaussian(1e300), ExGaussian(1e300, tau=5.0)), "below the smallest normal"),
+    ],
+)
+def test_g_outside_the_float_range_is_refused(model, side: str) -> None:
+    """The issue's `crlb g --sigma 1e300 --tau 5` raised OverflowError: now a clear error."""
+    with pytest.raises(InvalidParameterError, match=f"{side} float.*sigma in") as exc:
+        fisher_information(model)
+    assert exc.value.param == "sigma"
+
+
+def test_curve_outside_the_float_range_is_refused() -> None:
+    with pytest.raises(InvalidParameterError, match="below the smallest normal"):
+        los_nlos_information([0.5], Gaussian(1e300), ExGaussian(1e300, tau=5.0))
+    # an end of the curve is the component's own g, in the component's own scale
+    with pytest.raises(InvalidParameterError, match=r"g of Gaussian\(sigma=1e\+200"):
+        los_nlos_information([0.0], Gaussian(1.0), Gaussian(1e200, loc=1e200))
+
+
+def test_gaussian_nlos_of_huge_tau() -> None:
+    """`crlb g --alpha 0.5 --sigma 1 --tau 1e200 --nlos gaussian` raised OverflowError (var):
+    the NLOS density is 1e-200 of the LOS one where that matters, so g = alpha exactly."""
+    from crlb.noise import paper_mixture
+
+    m = paper_mixture(0.5, 1.0, tau=1e200, nlos="gaussian")
+    assert m.components[1] == Gaussian(1e200, loc=1e200)
+    assert fisher_information(m) == pytest.approx(0.5, rel=1e-15)
+    g, dg = los_nlos_information([0.25, 0.5], Gaussian(1.0), m.components[1], derivative=True)
+    np.testing.assert_allclose(g, [0.25, 0.5], rtol=1e-15)
+    np.testing.assert_allclose(dg, [1.0, 1.0], rtol=1e-13)
+
+
+def test_widely_separated_scales_in_one_mixture() -> None:
+    """sigma_L = 1e-150 and sigma_N = 1e150: each g is representable (1e300, 1e-300), and so
+    is every point of the curve; the wide component adds 1e-600 of the narrow one's g."""
+    los, nlos = Gaussian(1e-150), Gaussian(1e150)
+    g = los_nlos_information([0.0, 1e-10, 0.5, 1.0], los, nlos)
+    np.testing.assert_allclose(g, [1e-300, 1e290, 5e299, 1e300], rtol=1e-14)

@@ -8,6 +8,8 @@ simulators rely on; the helpers here are shared by the concrete models of
 from __future__ import annotations
 
 import functools
+import math
+import sys
 from abc import ABC, abstractmethod
 from typing import Any
 
@@ -15,6 +17,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from crlb._lib.typing import SeedLike, ShapeLike
+from crlb._lib.validate import real
+from crlb.errors import InvalidParameterError
 
 __all__ = ["NoiseModel"]
 
@@ -130,7 +134,10 @@ class NoiseModel(ABC):
         Returns
         -------
         ndarray or numpy scalar
-            The score, shaped like ``n``; nan where :math:`p(n) = 0`.
+            The score, shaped like ``n``; nan where :math:`p(n) = 0` (and,
+            for a mixture, where every component's ``logpdf`` is ``-inf``:
+            below :math:`e^{-1.8 \\cdot 10^{308}}`); ``+-inf`` where it exceeds
+            the float range.
 
         Raises
         ------
@@ -230,6 +237,40 @@ class NoiseModel(ABC):
         [-1.0, 2.0]
         """
 
+    def standardized(self) -> tuple[NoiseModel, int]:
+        """This density in units of its own length scale, for scale-free numerics.
+
+        Returns
+        -------
+        unit : NoiseModel
+            The density of ``(n - c) / 2**e``, with ``c`` a location of the
+            model and ``2**e`` its narrowest length scale (a power of two, so
+            the rescaling is exact): its narrowest scale is in ``[0.5, 1)``.
+        e : int
+            The binary exponent of the unit. The Fisher information is
+            ``g(p) = g(unit) * 4**-e`` (location invariance and
+            :math:`g(p(\\cdot / s)/s) = g(p)/s^2`).
+
+        Raises
+        ------
+        InvalidParameterError
+            If a location or length of the model does not fit in the float
+            range in these units (a mixture whose components lie more than
+            ~1e308 of its narrowest scale apart).
+
+        Notes
+        -----
+        This default (for models defined outside :mod:`crlb.noise`) does not
+        rescale: it returns ``(self, 0)``.
+
+        Examples
+        --------
+        >>> from crlb.noise import Gaussian
+        >>> Gaussian(3e6, loc=1e9).standardized()
+        (Gaussian(sigma=0.7152557373046875, loc=0.0), 22)
+        """
+        return self, 0
+
     @abstractmethod
     def to_scipy(self) -> Any:
         """The equal distribution of :mod:`scipy.stats`.
@@ -252,3 +293,56 @@ class NoiseModel(ABC):
         >>> ExGaussian(2.0, tau=6.0, loc=1.0).to_scipy().kwds
         {'K': 3.0, 'loc': 1.0, 'scale': 2.0}
         """
+
+
+#: Smallest positive normal float: the least length any model accepts (1/length is finite).
+TINY = sys.float_info.min
+
+
+def length(owner: str, name: str, value: Any) -> float:
+    """A length parameter: a finite float of at least :data:`TINY` (so ``1/value`` is finite)."""
+    x = real(f"{owner}: {name}", value, minimum=0.0)
+    if x < TINY:
+        raise InvalidParameterError(
+            f"{owner}: {name} must be at least {TINY!r} (the smallest normal float), got {value!r}",
+            param=name,
+        )
+    return x
+
+
+class Scaled(NoiseModel):
+    """The models of :mod:`crlb.noise`: they express themselves in units of their own scale."""
+
+    @abstractmethod
+    def _width(self) -> float:
+        """The narrowest length scale of the density (sigma of a Gaussian part)."""
+
+    @abstractmethod
+    def _center(self) -> float:
+        """A location of the density (that of its narrowest part)."""
+
+    @abstractmethod
+    def _affine(self, center: float, factor: float) -> NoiseModel:
+        """The density of ``(n - center) * factor``."""
+
+    def standardized(self) -> tuple[NoiseModel, int]:
+        e = math.frexp(self._width())[1]
+        try:
+            return self._affine(self._center(), math.ldexp(1.0, -e)), e
+        except InvalidParameterError:
+            raise InvalidParameterError(
+                f"{self!r}: its locations and lengths do not fit in the float range in units "
+                f"of its narrowest scale {self._width()!r}"
+            ) from None
+
+
+def scipy_stats() -> Any:
+    from scipy import stats  # not at import: scipy.stats takes a while to load
+
+    return stats
+
+
+def scipy_version() -> str:
+    import scipy
+
+    return scipy.__version__

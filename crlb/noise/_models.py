@@ -37,6 +37,7 @@ Densities are evaluated in log space (the ex-Gaussian through ``log_ndtr`` and
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import KW_ONLY, dataclass
 from typing import Any
@@ -49,7 +50,17 @@ from crlb._lib.typing import SeedLike, ShapeLike
 from crlb._lib.validate import fraction, real
 from crlb.errors import InvalidParameterError, NoScipyEquivalentError
 
-from ._base import NoiseModel, as_array, finish, random_variable
+from ._base import (
+    TINY,
+    NoiseModel,
+    Scaled,
+    as_array,
+    finish,
+    length,
+    random_variable,
+    scipy_stats,
+    scipy_version,
+)
 
 __all__ = [
     "ExGaussian",
@@ -62,8 +73,18 @@ __all__ = [
 ]
 
 _LOG_SQRT_2PI = 0.5 * math.log(2.0 * math.pi)
+_LOG2 = math.log(2.0)
 _SQRT2 = math.sqrt(2.0)
 _SQRT_2_OVER_PI = math.sqrt(2.0 / math.pi)
+
+#: The range of tau/sigma of an ExGaussian: both the ratio and its inverse are normal floats.
+RATIO_RANGE = (1e-300, 1e300)
+
+# Where the ex-Gaussian score switches to the asymptotic series of the inverse
+# Mills ratio (t = sigma/tau - (n - loc)/sigma >= _DEEP): phi(-t)/Phi(-t) - t =
+# 1/t - 2/t^3 + 10/t^5 - 74/t^7 + O(t^-9) (relative truncation 706/t^8 < 1e-21), while
+# the direct form phi/Phi - sigma/tau cancels two numbers of size t.
+_DEEP = 1e3
 
 # Quadrature breakpoints, in units of a component's scale (see quadrature_points):
 # fine near the centre, graded in the tails. A Gaussian term beyond 38 sigma is
@@ -78,33 +99,23 @@ _EXP_OFFSETS = np.array(
 )
 
 
-def _scipy_stats() -> Any:
-    from scipy import stats  # not at import: scipy.stats takes a while to load
-
-    return stats
-
-
-def _scipy_version() -> str:
-    import scipy
-
-    return scipy.__version__
-
-
 @dataclass(frozen=True)
-class Gaussian(NoiseModel):
+class Gaussian(Scaled):
     """Gaussian noise :math:`\\mathcal N(loc, \\sigma^2)` (the LOS model).
 
     Parameters
     ----------
     sigma : float
-        Standard deviation, in measurement units (m for ranges); > 0.
+        Standard deviation, in measurement units (m for ranges); finite and at
+        least the smallest normal float (2.2e-308).
     loc : float, default 0.0, keyword-only
         Mean (bias), in measurement units.
 
     Raises
     ------
     InvalidParameterError
-        If ``sigma <= 0`` or a parameter is not a finite real number.
+        If ``sigma`` is not in that range or a parameter is not a finite real
+        number.
 
     Notes
     -----
@@ -126,15 +137,17 @@ class Gaussian(NoiseModel):
     loc: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "sigma", real("Gaussian: sigma", self.sigma, minimum=0.0))
+        object.__setattr__(self, "sigma", length("Gaussian", "sigma", self.sigma))
         object.__setattr__(self, "loc", real("Gaussian: loc", self.loc))
 
     def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
-        z = (as_array(n) - self.loc) / self.sigma
-        return finish(-0.5 * z * z - math.log(self.sigma) - _LOG_SQRT_2PI)
+        with np.errstate(over="ignore"):  # far tails: -inf, the limit
+            z = (as_array(n) - self.loc) / self.sigma
+            return finish(-0.5 * z * z - math.log(self.sigma) - _LOG_SQRT_2PI)
 
     def score(self, n: ArrayLike) -> NDArray[np.float64]:
-        return finish(-(as_array(n) - self.loc) / self.sigma**2)
+        with np.errstate(over="ignore"):  # a score beyond the float range: +-inf
+            return finish(-((as_array(n) - self.loc) / self.sigma) / self.sigma)
 
     def sample(self, size: ShapeLike, *, rng: SeedLike = None) -> NDArray[np.float64]:
         return np.random.default_rng(rng).normal(self.loc, self.sigma, size)
@@ -146,8 +159,8 @@ class Gaussian(NoiseModel):
 
     @property
     def var(self) -> float:
-        """Variance :math:`\\sigma^2`, in unit^2."""
-        return self.sigma**2
+        """Variance :math:`\\sigma^2`, in unit^2 (inf beyond the float range)."""
+        return self.sigma * self.sigma
 
     @property
     def support(self) -> tuple[float, float]:
@@ -157,31 +170,44 @@ class Gaussian(NoiseModel):
         return None
 
     def quadrature_points(self) -> NDArray[np.float64]:
-        return self.loc + self.sigma * _GAUSS_OFFSETS
+        with np.errstate(over="ignore"):
+            return self.loc + self.sigma * _GAUSS_OFFSETS
 
     def to_scipy(self) -> Any:
-        return _scipy_stats().norm(loc=self.loc, scale=self.sigma)
+        return scipy_stats().norm(loc=self.loc, scale=self.sigma)
+
+    def _width(self) -> float:
+        return self.sigma
+
+    def _center(self) -> float:
+        return self.loc
+
+    def _affine(self, center: float, factor: float) -> Gaussian:
+        return Gaussian(self.sigma * factor, loc=(self.loc - center) * factor)
 
 
 @dataclass(frozen=True)
-class ExGaussian(NoiseModel):
+class ExGaussian(Scaled):
     """Exponentially modified Gaussian: :math:`\\mathcal N(loc, \\sigma^2)` plus an
     independent exponential delay of mean ``tau`` (the paper's NLOS model).
 
     Parameters
     ----------
     sigma : float
-        Standard deviation of the Gaussian part, in measurement units; > 0.
+        Standard deviation of the Gaussian part, in measurement units; finite
+        and at least the smallest normal float (2.2e-308).
     tau : float, keyword-only
-        Mean of the exponential excess delay, in measurement units; > 0. As
-        ``tau -> 0`` the density tends to the Gaussian: use :class:`Gaussian`.
+        Mean of the exponential excess delay, in measurement units; > 0, with
+        ``tau / sigma`` in ``[1e-300, 1e300]``. As ``tau -> 0`` the density
+        tends to the Gaussian: use :class:`Gaussian`.
     loc : float, default 0.0, keyword-only
         Mean of the Gaussian part, in measurement units.
 
     Raises
     ------
     InvalidParameterError
-        If ``sigma <= 0``, ``tau <= 0`` or a parameter is not a finite real number.
+        If ``sigma`` or ``tau / sigma`` is outside its range, ``tau <= 0`` or
+        a parameter is not a finite real number.
 
     Notes
     -----
@@ -210,6 +236,13 @@ class ExGaussian(NoiseModel):
     :math:`\\sqrt{2/\\pi}/\\mathrm{erfcx}(-u/\\sqrt2)` for :math:`u < 0` (the
     difference of logs loses all digits once :math:`u^2/2 \\gtrsim 10^{15}`). It tends
     to :math:`-(n - loc)/\\sigma^2` on the left and to :math:`-1/\\tau` on the right.
+    Far left (:math:`t = -u \\ge 10^3`) the ratio minus :math:`t` comes from its
+    asymptotic series :math:`1/t - 2/t^3 + 10/t^5 - 74/t^7` (and ``erfcx`` from
+    :math:`\\sqrt{2/\\pi}(1 - t^{-2} + 3t^{-4} - 15t^{-6})/t`), so the score
+    :math:`(\\varphi/\\Phi - \\sigma/\\tau)/\\sigma` keeps its digits when
+    :math:`\\tau \\ll \\sigma` (the two terms cancel to :math:`-(n - loc)/\\sigma^2`).
+    Every step is a product or quotient of numbers in the float range, so
+    the density is evaluated for any ``sigma`` and ``tau / sigma`` in range.
 
     Examples
     --------
@@ -228,51 +261,82 @@ class ExGaussian(NoiseModel):
     loc: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "sigma", real("ExGaussian: sigma", self.sigma, minimum=0.0))
+        sigma = length("ExGaussian", "sigma", self.sigma)
         tau = real("ExGaussian: tau", self.tau)
         if not tau > 0.0:
             raise InvalidParameterError(
                 f"ExGaussian: tau must be > 0, got {self.tau!r} "
-                "(tau -> 0 is the Gaussian: use Gaussian(sigma, loc=loc))"
+                "(tau -> 0 is the Gaussian: use Gaussian(sigma, loc=loc))",
+                param="tau",
             )
+        low, high = RATIO_RANGE
+        if not low <= tau / sigma <= high:
+            raise InvalidParameterError(
+                f"ExGaussian: tau / sigma must be in [{low:g}, {high:g}], got tau={self.tau!r}, "
+                f"sigma={self.sigma!r}"
+                + (
+                    " (below it the density is Gaussian(sigma, loc=loc + tau) to float precision)"
+                    if tau / sigma < low
+                    else ""
+                ),
+                param="tau",
+            )
+        object.__setattr__(self, "sigma", sigma)
         object.__setattr__(self, "tau", tau)
         object.__setattr__(self, "loc", real("ExGaussian: loc", self.loc))
 
-    def _x_u(self, n: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        x = np.atleast_1d(as_array(n) - self.loc)
-        return x, x / self.sigma - self.sigma / self.tau
+    def _z_u(self, n: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``z = (n - loc) / sigma`` and ``u = z - sigma / tau``, at least 1-d."""
+        z = np.atleast_1d((as_array(n) - self.loc) / self.sigma)
+        return z, z - self.sigma / self.tau
 
     def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
         shape = np.shape(n)
-        x, u = self._x_u(n)
-        out = np.empty_like(u)
-        left = u < 0.0
-        right = ~left
-        with np.errstate(divide="ignore"):  # erfcx(+inf) = 0 at n = -inf: log p = -inf
-            out[left] = (
-                -math.log(2.0 * self.tau)
-                - 0.5 * (x[left] / self.sigma) ** 2
-                + np.log(erfcx(-u[left] / _SQRT2))
+        r = self.sigma / self.tau
+        # Far tails overflow to -inf (the limit); erfcx(+inf) = 0 at n = -inf: log p = -inf.
+        with np.errstate(over="ignore", divide="ignore"):
+            z, u = self._z_u(n)
+            out = np.empty_like(u)
+            left = u < 0.0
+            deep = -u >= _DEEP
+            mid = left & ~deep
+            right = ~left
+            out[mid] = (
+                -(_LOG2 + math.log(self.tau)) - 0.5 * z[mid] ** 2 + np.log(erfcx(-u[mid] / _SQRT2))
             )
-        out[right] = (
-            -math.log(self.tau)
-            + 0.5 * (self.sigma / self.tau) ** 2
-            - x[right] / self.tau
-            + log_ndtr(u[right])
-        )
+            # erfcx(t/sqrt 2) = sqrt(2/pi) S / t with S = 1 - w^2 + 3 w^4 - 15 w^6 (w = 1/t)
+            # and tau t = sigma (1 - z tau/sigma): no cancellation of log tau and log erfcx
+            w2 = 1.0 / u[deep] ** 2
+            out[deep] = (
+                -_LOG_SQRT_2PI
+                - math.log(self.sigma)
+                - np.log1p(-z[deep] * (self.tau / self.sigma))
+                - 0.5 * z[deep] ** 2
+                + np.log1p(-w2 * (1.0 - w2 * (3.0 - 15.0 * w2)))
+            )
+            # sigma^2/(2 tau^2) - x/tau, as a product that cannot overflow to inf - inf
+            out[right] = -math.log(self.tau) + r * (0.5 * r - z[right]) + log_ndtr(u[right])
         return finish(out.reshape(shape))
 
     def score(self, n: ArrayLike) -> NDArray[np.float64]:
         shape = np.shape(n)
-        _, u = self._x_u(n)
-        mills = np.empty_like(u)  # inverse Mills ratio phi(u) / Phi(u)
-        left = u < 0.0
-        right = ~left
-        with np.errstate(divide="ignore"):  # u = -inf: ratio = +inf, the correct limit
-            mills[left] = _SQRT_2_OVER_PI / erfcx(-u[left] / _SQRT2)
-        ur = u[right]
-        mills[right] = np.exp(-0.5 * ur * ur - _LOG_SQRT_2PI - log_ndtr(ur))
-        return finish((mills / self.sigma - 1.0 / self.tau).reshape(shape))
+        r = self.sigma / self.tau
+        # u = -inf: the ratio is +inf, the correct limit; far tails overflow to +-inf.
+        with np.errstate(over="ignore", divide="ignore"):
+            z, u = self._z_u(n)
+            t = -u
+            out = np.empty_like(u)  # sigma * score = phi(u) / Phi(u) - sigma / tau
+            left = u < 0.0
+            deep = t >= _DEEP
+            mid = left & ~deep
+            right = ~left
+            out[mid] = _SQRT_2_OVER_PI / erfcx(t[mid] / _SQRT2) - r
+            w = 1.0 / t[deep]
+            w2 = w * w
+            out[deep] = w * (1.0 - w2 * (2.0 - w2 * (10.0 - 74.0 * w2))) - z[deep]
+            ur = u[right]
+            out[right] = np.exp(-0.5 * ur * ur - _LOG_SQRT_2PI - log_ndtr(ur)) - r
+            return finish((out / self.sigma).reshape(shape))
 
     def sample(self, size: ShapeLike, *, rng: SeedLike = None) -> NDArray[np.float64]:
         gen = np.random.default_rng(rng)
@@ -285,8 +349,8 @@ class ExGaussian(NoiseModel):
 
     @property
     def var(self) -> float:
-        """Variance ``sigma**2 + tau**2``, in unit^2."""
-        return self.sigma**2 + self.tau**2
+        """Variance ``sigma**2 + tau**2``, in unit^2 (inf beyond the float range)."""
+        return self.sigma * self.sigma + self.tau * self.tau
 
     @property
     def support(self) -> tuple[float, float]:
@@ -296,17 +360,29 @@ class ExGaussian(NoiseModel):
         return None
 
     def quadrature_points(self) -> NDArray[np.float64]:
-        return np.concatenate(
-            [self.loc + self.sigma * _GAUSS_OFFSETS, self.loc + self.tau * _EXP_OFFSETS]
-        )
+        with np.errstate(over="ignore"):
+            return np.concatenate(
+                [self.loc + self.sigma * _GAUSS_OFFSETS, self.loc + self.tau * _EXP_OFFSETS]
+            )
 
     def to_scipy(self) -> Any:
         k = self.tau / self.sigma
-        return _scipy_stats().exponnorm(K=k, loc=self.loc, scale=self.sigma)
+        return scipy_stats().exponnorm(K=k, loc=self.loc, scale=self.sigma)
+
+    def _width(self) -> float:
+        return self.sigma
+
+    def _center(self) -> float:
+        return self.loc
+
+    def _affine(self, center: float, factor: float) -> ExGaussian:
+        return ExGaussian(
+            self.sigma * factor, tau=self.tau * factor, loc=(self.loc - center) * factor
+        )
 
 
 @dataclass(frozen=True)
-class Mixture(NoiseModel):
+class Mixture(Scaled):
     """Finite mixture :math:`p = \\sum_i w_i p_i` of noise models.
 
     Parameters
@@ -435,9 +511,12 @@ class Mixture(NoiseModel):
 
     @property
     def var(self) -> float:
-        """Variance :math:`\\sum_i w_i (\\sigma_i^2 + \\mu_i^2) - \\mu^2`, in unit^2."""
+        """Variance :math:`\\sum_i w_i (\\sigma_i^2 + \\mu_i^2) - \\mu^2`, in unit^2
+        (inf beyond the float range)."""
         mu = self.mean
-        return math.fsum(w * (c.var + (c.mean - mu) ** 2) for w, c in self.active())
+        if not math.isfinite(mu):
+            return math.inf
+        return math.fsum(w * (c.var + (c.mean - mu) * (c.mean - mu)) for w, c in self.active())
 
     @property
     def support(self) -> tuple[float, float]:
@@ -454,6 +533,26 @@ class Mixture(NoiseModel):
     def quadrature_points(self) -> NDArray[np.float64]:
         return np.concatenate([c.quadrature_points() for _, c in self.active()])
 
+    def _narrowest(self) -> Scaled:
+        return min((c for _, c in self.active()), key=lambda c: c._width())
+
+    def _width(self) -> float:
+        return self._narrowest()._width()
+
+    def _center(self) -> float:
+        return self._narrowest()._center()
+
+    def _affine(self, center: float, factor: float) -> Mixture:
+        active = self.active()
+        return Mixture(
+            [c._affine(center, factor) for _, c in active], weights=[w for w, _ in active]
+        )
+
+    def standardized(self) -> tuple[NoiseModel, int]:
+        if all(isinstance(c, Scaled) for _, c in self.active()):
+            return super().standardized()
+        return self, 0  # a component defined elsewhere: no rescaling
+
     def _leaves(self) -> list[tuple[float, NoiseModel]]:
         """Active ``(weight, component)`` pairs with nested mixtures multiplied out."""
         out: list[tuple[float, NoiseModel]] = []
@@ -465,12 +564,12 @@ class Mixture(NoiseModel):
         return out
 
     def to_scipy(self) -> Any:
-        stats = _scipy_stats()
+        stats = scipy_stats()
         if not (hasattr(stats, "Mixture") and hasattr(stats, "make_distribution")):
             raise NoScipyEquivalentError(
                 self,
                 "scipy.stats.Mixture needs scipy 1.15 or later (installed: "
-                f"{_scipy_version()}); use the model's own pdf, logpdf and sample",
+                f"{scipy_version()}); use the model's own pdf, logpdf and sample",
             )
         leaves = self._leaves()
         weights = np.array([w for w, _ in leaves])
@@ -550,10 +649,12 @@ def paper_mixture(
     """
     a = fraction("paper_mixture: alpha", alpha)
     los = Gaussian(sigma)
-    delayed = ExGaussian(sigma, tau=tau)
     if nlos == "gaussian":
-        delayed = Gaussian(math.sqrt(delayed.var), loc=delayed.mean)
-    elif nlos != "exgaussian":
+        t = real("paper_mixture: tau", tau, minimum=0.0)
+        delayed: NoiseModel = Gaussian(math.hypot(los.sigma, t), loc=t)  # no overflow in var
+    elif nlos == "exgaussian":
+        delayed = ExGaussian(sigma, tau=tau)
+    else:
         raise InvalidParameterError(
             f"paper_mixture: nlos must be 'exgaussian' or 'gaussian', got {nlos!r}", param="nlos"
         )
@@ -565,20 +666,22 @@ def paper_mixture(
 
 
 @dataclass(frozen=True)
-class Exponential(NoiseModel):
+class Exponential(Scaled):
     """Exponential noise of mean ``tau`` starting at ``loc`` (irregular).
 
     Parameters
     ----------
     tau : float
-        Mean, in measurement units; > 0.
+        Mean, in measurement units; finite and at least the smallest normal
+        float (2.2e-308).
     loc : float, default 0.0, keyword-only
         Left end of the support, in measurement units.
 
     Raises
     ------
     InvalidParameterError
-        If ``tau <= 0`` or a parameter is not a finite real number.
+        If ``tau`` is not in that range or a parameter is not a finite real
+        number.
 
     Notes
     -----
@@ -601,15 +704,17 @@ class Exponential(NoiseModel):
     loc: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "tau", real("Exponential: tau", self.tau, minimum=0.0))
+        object.__setattr__(self, "tau", length("Exponential", "tau", self.tau))
         object.__setattr__(self, "loc", real("Exponential: loc", self.loc))
 
     def logpdf(self, n: ArrayLike) -> NDArray[np.float64]:
-        x = as_array(n) - self.loc
-        return finish(np.where(x >= 0.0, -math.log(self.tau) - x / self.tau, -np.inf))
+        with np.errstate(over="ignore"):  # far right: -inf, the limit
+            x = as_array(n) - self.loc
+            return finish(np.where(x >= 0.0, -math.log(self.tau) - x / self.tau, -np.inf))
 
     def score(self, n: ArrayLike) -> NDArray[np.float64]:
-        x = as_array(n) - self.loc
+        with np.errstate(over="ignore"):
+            x = as_array(n) - self.loc
         return finish(np.where(x >= 0.0, -1.0 / self.tau, np.nan))
 
     def sample(self, size: ShapeLike, *, rng: SeedLike = None) -> NDArray[np.float64]:
@@ -622,8 +727,8 @@ class Exponential(NoiseModel):
 
     @property
     def var(self) -> float:
-        """Variance ``tau**2``, in unit^2."""
-        return self.tau**2
+        """Variance ``tau**2``, in unit^2 (inf beyond the float range)."""
+        return self.tau * self.tau
 
     @property
     def support(self) -> tuple[float, float]:
@@ -637,14 +742,24 @@ class Exponential(NoiseModel):
         )
 
     def quadrature_points(self) -> NDArray[np.float64]:
-        return self.loc + self.tau * np.concatenate([[0.0], _EXP_OFFSETS])
+        with np.errstate(over="ignore"):
+            return self.loc + self.tau * np.concatenate([[0.0], _EXP_OFFSETS])
 
     def to_scipy(self) -> Any:
-        return _scipy_stats().expon(loc=self.loc, scale=self.tau)
+        return scipy_stats().expon(loc=self.loc, scale=self.tau)
+
+    def _width(self) -> float:
+        return self.tau
+
+    def _center(self) -> float:
+        return self.loc
+
+    def _affine(self, center: float, factor: float) -> Exponential:
+        return Exponential(self.tau * factor, loc=(self.loc - center) * factor)
 
 
 @dataclass(frozen=True)
-class Uniform(NoiseModel):
+class Uniform(Scaled):
     """Uniform noise on ``[low, high]`` (irregular).
 
     Parameters
@@ -652,12 +767,14 @@ class Uniform(NoiseModel):
     low : float
         Left end of the support, in measurement units.
     high : float, keyword-only
-        Right end of the support, in measurement units; ``> low``.
+        Right end of the support, in measurement units; ``> low``, with the
+        width ``high - low`` a normal float (in [2.2e-308, 1.8e308]).
 
     Raises
     ------
     InvalidParameterError
-        If ``low >= high`` or a parameter is not a finite real number.
+        If ``low >= high``, the width is outside that range, or a parameter is
+        not a finite real number.
 
     Notes
     -----
@@ -694,6 +811,12 @@ class Uniform(NoiseModel):
             raise InvalidParameterError(
                 f"Uniform: low must be < high, got low={self.low!r}, high={self.high!r}"
             )
+        if not TINY <= high - low <= sys.float_info.max:
+            raise InvalidParameterError(
+                f"Uniform: high - low must be in [{TINY!r}, {sys.float_info.max!r}] (a normal "
+                f"float), got low={self.low!r}, high={self.high!r}",
+                param="high",
+            )
         object.__setattr__(self, "low", low)
         object.__setattr__(self, "high", high)
 
@@ -713,12 +836,13 @@ class Uniform(NoiseModel):
     @property
     def mean(self) -> float:
         """Mean ``(low + high) / 2``, in measurement units."""
-        return 0.5 * (self.low + self.high)
+        return 0.5 * self.low + 0.5 * self.high
 
     @property
     def var(self) -> float:
-        """Variance ``(high - low)**2 / 12``, in unit^2."""
-        return (self.high - self.low) ** 2 / 12.0
+        """Variance ``(high - low)**2 / 12``, in unit^2 (inf beyond the float range)."""
+        width = self.high - self.low
+        return width * width / 12.0
 
     @property
     def support(self) -> tuple[float, float]:
@@ -738,4 +862,13 @@ class Uniform(NoiseModel):
         return np.array([self.low, self.high])
 
     def to_scipy(self) -> Any:
-        return _scipy_stats().uniform(loc=self.low, scale=self.high - self.low)
+        return scipy_stats().uniform(loc=self.low, scale=self.high - self.low)
+
+    def _width(self) -> float:
+        return self.high - self.low
+
+    def _center(self) -> float:
+        return self.low
+
+    def _affine(self, center: float, factor: float) -> Uniform:
+        return Uniform((self.low - center) * factor, high=(self.high - center) * factor)

@@ -3,6 +3,7 @@ differences, moments against Monte Carlo, regularity and bad input."""
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 import os
@@ -337,3 +338,113 @@ def test_los_nlos_weights() -> None:
     m = los_nlos(0.0, Gaussian(1.0), ExGaussian(1.0, tau=1.0))
     assert m.weights == (0.0, 1.0) and len(m.active()) == 1
     assert m.logpdf(0.3) == ExGaussian(1.0, tau=1.0).logpdf(0.3)
+
+
+# ----------------------------------------------- extreme magnitudes (issue 11, class 4)
+
+
+def _mp_exgauss_erfcx_logpdf(x: float, sigma: float, tau: float) -> mp.mpf:
+    """The erfcx form at high precision: no cancellation for tiny tau/sigma either."""
+    s, t, xx = mp.mpf(sigma), mp.mpf(tau), mp.mpf(x)
+    y = -(xx / s - s / t) / mp.sqrt(2)
+    return -mp.log(2 * t) - xx**2 / (2 * s**2) + mp.log(mp.erfc(y)) + y**2
+
+
+@pytest.mark.parametrize("ratio", [1e-3, 1e-5, 1e-8])
+def test_exgaussian_deep_left_branch_against_mpmath(ratio: float) -> None:
+    """Where t = sigma/tau - z >= 1e3 the score uses the series of phi/Phi - t: checked on
+    both sides of the switch and at the centre, where phi/Phi - sigma/tau used to cancel.
+    Measured: logpdf 2e-16, score 9e-14 of max(1, |score|) (the direct form's eps t)."""
+    p = ExGaussian(1.0, tau=ratio)
+    r = 1.0 / ratio
+    z = np.concatenate([np.linspace(-40.0, 40.0, 17), r - np.array([999.0, 1000.0, 1001.0])])
+    z = z[z < r - 1.0]  # the left branch (u < 0) only
+    lp, sc = p.logpdf(z), p.score(z)
+    with mp.workdps(80):
+        for zi, a, b in zip(z, lp, sc):
+            f = functools.partial(_mp_exgauss_erfcx_logpdf, sigma=1.0, tau=ratio)
+            ref_log, ref_score = f(float(zi)), mp.diff(f, float(zi))
+            assert abs(a - float(ref_log)) <= 4 * EPS * max(1.0, abs(float(ref_log)))
+            assert abs(b - float(ref_score)) <= 1e-12 * max(1.0, abs(float(ref_score)))
+
+
+@pytest.mark.parametrize("ratio", [1e-300, 1e-100, 1e-20])
+def test_exgaussian_below_1e_8_is_the_shifted_gaussian(ratio: float) -> None:
+    """For K = tau/sigma < 1e-8 the density is N(loc + tau, sigma^2 + tau^2) to float
+    precision at |z| <= 40 (the next cumulant enters as K^3 z^3 < 1e-19): tau = 1e-300
+    used to raise OverflowError, and the score cancelled to 0."""
+    for sigma in (1.0, 2e-100, 5e120) if ratio > 1e-200 else (1.0, 5e120):
+        p = ExGaussian(sigma, tau=ratio * sigma)
+        ref = Gaussian(math.sqrt(p.var), loc=p.mean)
+        z = np.linspace(-40.0, 40.0, 81)
+        n = p.mean + sigma * z
+        size = 1 + 0.5 * z * z + abs(math.log(sigma))  # the terms: a few ulps of them
+        np.testing.assert_array_less(np.abs(p.logpdf(n) - ref.logpdf(n)), 4 * EPS * size)
+        np.testing.assert_allclose(p.score(n), ref.score(n), rtol=1e-13, atol=1e-13 / sigma)
+
+
+def test_extreme_lengths_are_accepted_and_evaluated() -> None:
+    """Any length from the smallest normal float to 1.8e308: no overflow on the way, the
+    moments inf where they exceed the float range (documented)."""
+    for p in (
+        Gaussian(1e-307),
+        Gaussian(1.7e308, loc=-1e308),
+        ExGaussian(1e300, tau=1e-300 * 1e300),
+        ExGaussian(1.0, tau=1e300),
+        ExGaussian(1e-300, tau=1e-300),
+        Exponential(1e-307),
+        Uniform(-1e308, high=1e307),
+        los_nlos(0.5, Gaussian(1e-150), Gaussian(1e150, loc=1e150)),
+    ):
+        n = np.array([-np.inf, -1e308, -1.0, 0.0, 1e-300, 1.0, 1e308, np.inf])
+        logp, score = p.logpdf(n), p.score(n)
+        assert not np.isnan(logp).any() and not np.isnan(p.pdf(n)).any()
+        # nan only where log p is -inf (outside the support, or below e^-1.8e308)
+        assert not np.isnan(score[logp > -np.inf]).any()
+        assert not np.isnan(p.quadrature_points()).any()
+        assert p.mean == p.mean and p.var >= 0  # not nan
+    assert Gaussian(1e200).var == math.inf and ExGaussian(1.0, tau=1e200).var == math.inf
+    assert Uniform(-1e308, high=7e307).var == math.inf
+
+
+@pytest.mark.parametrize(
+    ("make", "match"),
+    [
+        (lambda: Gaussian(1e-310), "sigma must be at least 2.2250738585072014e-308"),
+        (lambda: ExGaussian(5e-324, tau=1.0), "sigma must be at least"),
+        (
+            lambda: ExGaussian(1.0, tau=1e-301),
+            r"tau / sigma must be in \[1e-300, 1e\+300\].*"
+            r"Gaussian\(sigma, loc=loc \+ tau\)",
+        ),
+        (lambda: ExGaussian(1e-10, tau=1e291), r"tau / sigma must be in"),
+        (lambda: Exponential(1e-320), "tau must be at least"),
+        (lambda: Uniform(-1e308, high=1.5e308), "high - low must be in"),
+        (lambda: Uniform(0.0, high=1e-320), "high - low must be in"),
+    ],
+)
+def test_lengths_outside_the_float_range_are_refused(make, match: str) -> None:
+    with pytest.raises(InvalidParameterError, match=match):
+        make()
+
+
+def test_standardized_is_exact_and_keeps_the_model() -> None:
+    """The model in units of a power of two of its narrowest scale, centred on that part."""
+    m = los_nlos(0.3, Gaussian(3e-200, loc=1e-190), ExGaussian(1e-100, tau=2e-100, loc=5e-190))
+    unit, e = m.standardized()
+    s = math.ldexp(1.0, e)
+    assert 0.5 <= unit.components[0].sigma < 1 and unit.components[0].loc == 0.0
+    assert unit.components[0].sigma * s == 3e-200  # exact: a power of two
+    assert unit.components[1].tau * s == 2e-100 and unit.weights == m.weights
+    assert Gaussian(2.0).standardized() == (Gaussian(0.5), 2)
+    with pytest.raises(InvalidParameterError, match="do not fit in the float range"):
+        Mixture([Gaussian(1e-300), Gaussian(1e300)], weights=[0.5, 0.5]).standardized()
+
+
+def test_paper_mixture_with_a_gaussian_nlos_of_huge_tau() -> None:
+    from crlb.noise import paper_mixture
+
+    nlos = paper_mixture(0.0, 1.0, tau=1e200, nlos="gaussian")
+    assert nlos == Gaussian(1e200, loc=1e200)  # hypot(1, 1e200): var would overflow
+    with pytest.raises(InvalidParameterError, match="tau must be > 0"):
+        paper_mixture(0.5, 1.0, tau=0.0, nlos="gaussian")
