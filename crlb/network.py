@@ -273,7 +273,16 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
                 param="modality",
             )
 
-    diff = P[first] - P[second]
+    with np.errstate(over="ignore"):  # refused just below: endpoints beyond 1.8e308 m apart
+        diff = P[first] - P[second]
+    far = np.flatnonzero(~np.isfinite(diff).all(axis=1))
+    if far.size:
+        e = labels[int(far[0])]
+        raise InvalidNetworkError(
+            f"edge {e!r}: the endpoints are more than 1.8e308 m apart (their difference "
+            "overflows); express positions in another unit",
+            edge=e,
+        )
     box = _torus_box(G, P.shape[1])
     if box is not None:
         in_plane = agent_index[second] >= 0
