@@ -24,6 +24,12 @@ over ``j``, the diagonal blocks, to which :func:`add_diagonal_blocks` adds the
 terms of the links to anchors. The sparse path scatters the same products
 straight into CSR arrays.
 
+Range: before assembly, every link's information ``w |grad f|^2`` must be 0
+or a normal float (in ``[2.2e-308, 1.8e308]``), and after it every entry of
+``F`` finite; otherwise :class:`~crlb.errors.InvalidNetworkError` names the
+edge (a bearing link 1e200 m long, whose information 1e-400 would silently
+round to 0) or the overflow, instead of a matrix that has lost links.
+
 Examples
 --------
 Four anchors at equal angles around one agent, Gaussian ranging with
@@ -43,6 +49,7 @@ array([[0.5, 0. ],
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Mapping, Sequence
 
 import networkx as nx
@@ -51,7 +58,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from .errors import InvalidNetworkError
-from .measurements import Modality, default_modalities
+from .measurements import Modality, default_modalities, norm
 from .network import Links, extract_links
 
 __all__ = [
@@ -192,10 +199,56 @@ def assemble(
     path sorts that pattern once and fills the d^2 blocks' values by
     ``bincount`` into it, building the CSR arrays directly.
     """
+    _check_information(links, gradients, weights)
+    with np.errstate(under="ignore"):  # a tiny cross term next to a normal diagonal
+        outer = weights[:, None, None] * gradients[:, :, None] * gradients[:, None, :]
+    F = _scatter(links, outer, sparse)
+    values = F.data if sparse else F
+    if not np.all(np.isfinite(values)):
+        raise InvalidNetworkError(
+            "the Fisher matrix overflows the float range (an entry above 1.8e308): the links' "
+            "information is too large in these units; express lengths in a smaller unit"
+        )
+    return F
+
+
+# A link's information w |grad|^2 must be 0 or lie within (log of) the normal float range.
+_LOG_RANGE = (np.log(sys.float_info.min), np.log(sys.float_info.max))
+
+
+def _check_information(links: Links, gradients, weights) -> None:
+    """Refuse a link whose information ``w |grad|^2`` is not finite or not a normal float."""
+    size = norm(gradients)
+    used = (weights > 0) & (size != 0)  # exact zeros: no information (an anchor overhead)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        log_info = np.log(weights) + 2.0 * np.log(size)
+    bad = used & ~((log_info >= _LOG_RANGE[0]) & (log_info <= _LOG_RANGE[1]))
+    if not bad.any():
+        return
+    i = int(np.flatnonzero(bad)[0])
+    e = links.edges[i]
+    modality = links.modality_names[links.modality_code[i]]
+    if np.isnan(log_info[i]):
+        what = "is not a number, outside the float range"
+    elif np.isinf(log_info[i]):
+        what = "overflows the float range"
+    else:
+        what = f"is about 1e{log_info[i] / np.log(10.0):.0f}, outside the float range"
+    raise InvalidNetworkError(
+        f"edge {e!r}: the Fisher information of its {modality} measurement "
+        f"(g |grad f|^2, with |d| = {norm(links.diff[i]):.3g} m between the endpoints) {what} "
+        f"[{sys.float_info.min:.3g}, {sys.float_info.max:.3g}]; express positions in another unit",
+        edge=e,
+    )
+
+
+def _scatter(
+    links: Links, outer: NDArray[np.float64], sparse: bool
+) -> NDArray[np.float64] | sp.csr_array:
+    """The links' ``d x d`` outer products ``(L, d, d)`` summed into F (dense or CSR)."""
     N, d = links.n_agents, links.dim
     k, both = links.k, links.m >= 0
     kb, mb = k[both], links.m[both]
-    outer = weights[:, None, None] * gradients[:, :, None] * gradients[:, None, :]  # (L, d, d)
     if not sparse:
         pair = np.concatenate([kb * N + mb, mb * N + kb])
         ka = k[~both]

@@ -18,6 +18,13 @@ modality        f(diff)                                     unit of f
 The Fisher matrix only uses the outer product of the gradient, so the sign
 convention of ``diff`` (k minus m or m minus k) does not matter.
 
+Every distance is taken without overflow or underflow (:func:`norm`), and
+every gradient is built from unit vectors, so a range gradient is exact for
+any separation in the float range (1e-300 m or 1e300 m); the bearing,
+elevation and RSS gradients scale as ``1/distance`` and are ``+-inf`` only
+where that exceeds the float range. At coincident points (see
+:meth:`Modality.degenerate`) the gradient is nan.
+
 Examples
 --------
 >>> import numpy as np
@@ -37,11 +44,50 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.validate import real
+
 from .errors import InvalidParameterError
 
-__all__ = ["RSS", "Bearing", "Elevation", "Modality", "Range", "default_modalities"]
+__all__ = ["RSS", "Bearing", "Elevation", "Modality", "Range", "default_modalities", "norm"]
 
 _LN10 = float(np.log(10.0))
+
+# Squared distances are safe between these (no overflow, no subnormal).
+_SAFE = (1e-150, 1e150)
+
+
+def norm(diff: ArrayLike) -> NDArray[np.float64]:
+    """Euclidean norm over the last axis, without intermediate overflow or underflow.
+
+    ``sqrt(sum(diff**2))`` (as :func:`numpy.linalg.norm` computes it) where
+    that is safe, and otherwise the same on ``diff`` divided by a power of two
+    near its largest entry, times that power: positions 1e300 m apart have a
+    distance, not ``inf``, positions 1e-300 m apart are not at distance 0, and
+    ``norm(2**k diff) == 2**k norm(diff)`` exactly.
+
+    Examples
+    --------
+    >>> norm(np.array([[3e300, 4e300], [3.0, 4.0]])).tolist()
+    [5e+300, 5.0]
+    >>> bool(norm(2.0**-1000 * np.array([3.0, 4.0])) == 5.0 * 2.0**-1000)
+    True
+    """
+    diff = np.asarray(diff, dtype=float)
+    with np.errstate(over="ignore", under="ignore"):
+        d = np.sqrt(np.add.reduce(diff * diff, axis=-1))
+    bad = ~((d > _SAFE[0]) & (d < _SAFE[1]))
+    if not np.any(bad):
+        return d
+    rows = diff[bad] if d.ndim else diff[None]
+    top = np.max(np.abs(rows), axis=-1, keepdims=True)
+    e = np.where(np.isfinite(top) & (top > 0), np.frexp(top)[1], 0)
+    with np.errstate(under="ignore", invalid="ignore"):
+        unit = np.ldexp(rows, -e)
+        fixed = np.ldexp(np.sqrt(np.add.reduce(unit * unit, axis=-1)), e[..., 0])
+    if d.ndim == 0:
+        return fixed[0]
+    d[bad] = fixed
+    return d
 
 
 @dataclass(frozen=True)
@@ -64,7 +110,7 @@ class Modality:
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Links where f is not differentiable (coincident nodes by default)."""
-        return ~(np.linalg.norm(diff, axis=-1) > 0)
+        return ~(norm(diff) > 0)
 
 
 @dataclass(frozen=True)
@@ -74,11 +120,12 @@ class Range(Modality):
     name: ClassVar[str] = "range"
 
     def value(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.linalg.norm(np.asarray(diff, dtype=float), axis=-1)
+        return norm(diff)
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = np.asarray(diff, dtype=float)
-        return diff / np.linalg.norm(diff, axis=-1, keepdims=True)
+        with np.errstate(invalid="ignore"):  # 0 / 0 at coincident points: nan
+            return diff / norm(diff)[..., None]
 
 
 @dataclass(frozen=True)
@@ -98,10 +145,11 @@ class Bearing(Modality):
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = np.asarray(diff, dtype=float)
-        rho2 = diff[..., 0] ** 2 + diff[..., 1] ** 2
+        rho = np.hypot(diff[..., 0], diff[..., 1])
         grad = np.zeros_like(diff)
-        grad[..., 0] = -diff[..., 1] / rho2
-        grad[..., 1] = diff[..., 0] / rho2
+        with np.errstate(over="ignore", invalid="ignore"):  # +-inf beyond the range; nan at 0
+            grad[..., 0] = -(diff[..., 1] / rho) / rho
+            grad[..., 1] = (diff[..., 0] / rho) / rho
         return grad
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -125,11 +173,13 @@ class Elevation(Modality):
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = _require_3d(np.asarray(diff, dtype=float))
         rho = np.hypot(diff[..., 0], diff[..., 1])
-        d2 = rho**2 + diff[..., 2] ** 2
+        d = np.hypot(rho, diff[..., 2])
         grad = np.empty_like(diff)
-        grad[..., 0] = -diff[..., 2] * diff[..., 0] / (rho * d2)
-        grad[..., 1] = -diff[..., 2] * diff[..., 1] / (rho * d2)
-        grad[..., 2] = rho / d2
+        with np.errstate(over="ignore", invalid="ignore"):  # +-inf beyond the range; nan at 0
+            sin_el = diff[..., 2] / d
+            grad[..., 0] = -(sin_el * (diff[..., 0] / rho)) / d
+            grad[..., 1] = -(sin_el * (diff[..., 1] / rho)) / d
+            grad[..., 2] = (rho / d) / d
         return grad
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -149,19 +199,24 @@ class RSS(Modality):
     edge_params: ClassVar[dict[str, float]] = {"path_loss_exponent": 2.0}
     p0: float = 0.0
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "p0", real("RSS: p0", self.p0, unit="dB"))
+
     def value(
         self, diff: ArrayLike, path_loss_exponent: ArrayLike = 2.0, **params: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        d = np.linalg.norm(np.asarray(diff, dtype=float), axis=-1)
-        return self.p0 - 10.0 * np.asarray(path_loss_exponent, dtype=float) * np.log10(d)
+        d = norm(diff)
+        with np.errstate(divide="ignore"):  # +inf at d = 0
+            return self.p0 - 10.0 * np.asarray(path_loss_exponent, dtype=float) * np.log10(d)
 
     def gradient(
         self, diff: ArrayLike, path_loss_exponent: ArrayLike = 2.0, **params: NDArray[np.float64]
     ) -> NDArray[np.float64]:
         diff = np.asarray(diff, dtype=float)
         n_p = np.asarray(path_loss_exponent, dtype=float)
-        d2 = np.sum(diff**2, axis=-1)
-        return (-10.0 / _LN10) * (n_p / d2)[..., None] * diff
+        d = norm(diff)[..., None]
+        with np.errstate(over="ignore", invalid="ignore"):  # +-inf beyond the range; nan at 0
+            return (-10.0 / _LN10) * n_p[..., None] * ((diff / d) / d)
 
 
 def _require_3d(diff: NDArray[np.float64]) -> NDArray[np.float64]:

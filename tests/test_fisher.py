@@ -201,3 +201,74 @@ def test_separation_principle_by_monte_carlo_of_the_score():
     assert z.max() < 5.0, (z.max(), est, F)
     # and the estimate is not trivially loose: relative error on the diagonal is small
     np.testing.assert_allclose(np.diag(est), np.diag(F), rtol=0.15)
+
+
+# ----------------------------------------------- extreme magnitudes (issue 11, class 4)
+
+
+def _scaled_network(scale, modality="range"):
+    G = random_network(15, 5, radius=0.6, size=1.0, rng=4)
+    for _, d in G.nodes(data=True):
+        d["pos"] = tuple(scale * np.asarray(d["pos"]))
+    for *_, d in G.edges(data=True):
+        d["modality"] = modality
+    return G
+
+
+@pytest.mark.parametrize("k", [-1000, -500, -100, 100, 500, 1000])
+def test_range_network_is_scale_free(k):
+    """Positions 2^k times farther apart (1e-301 to 1e301) give the same F for range links
+    bit for bit (unit-vector gradients), and so the same bounds up to the factor."""
+    from crlb import network_bounds
+
+    s = 2.0**k
+    np.testing.assert_array_equal(
+        fisher_matrix(_scaled_network(s), Gaussian(1.0)),
+        fisher_matrix(_scaled_network(1.0), Gaussian(1.0)),
+    )
+    for sparse in (False, True):
+        ref = network_bounds(_scaled_network(1.0), Gaussian(1.0), sparse=sparse)
+        b = network_bounds(_scaled_network(s), Gaussian(1.0), sparse=sparse)
+        np.testing.assert_array_equal(b.rmse, ref.rmse)
+        if abs(k) <= 500:  # g = 4^-k is a normal float: noise in the same units
+            b = network_bounds(_scaled_network(s), Gaussian(s), sparse=sparse)
+            np.testing.assert_array_equal(b.rmse, s * ref.rmse)
+
+
+@pytest.mark.parametrize(
+    ("scale", "modality", "match"),
+    [
+        (1e200, "bearing", r"is about 1e-39\d, outside the float range"),
+        (1e-200, "rss", r"is about 1e40\d, outside the float range"),
+    ],
+)
+def test_link_information_outside_the_float_range_is_refused(scale, modality, match):
+    """A bearing link 1e200 m long has information ~1e-400 [1/rad^2 m^2]: it used to round to 0
+    (the link silently lost) or overflow; now the edge is named."""
+    with pytest.raises(InvalidNetworkError, match=match) as exc:
+        fisher_matrix(_scaled_network(scale, modality), Gaussian(1.0))
+    assert exc.value.edge is not None
+
+
+def test_endpoints_beyond_the_float_range_and_overflowing_F_are_refused():
+    G = nx.Graph()
+    G.add_node(0, pos=(1e308, 0.0))
+    G.add_node(1, pos=(-1e308, 0.0), anchor=True)
+    G.add_edge(0, 1)
+    with pytest.raises(InvalidNetworkError, match=r"more than 1\.8e308 m apart") as exc:
+        fisher_matrix(G, Gaussian(1.0))
+    assert exc.value.edge == (0, 1)
+    # every link carries g = 1.7e308: fine alone, but F sums them and overflows
+    with pytest.raises(InvalidNetworkError, match="overflows the float range"):
+        fisher_matrix(ring(8), Gaussian(7.7e-155))
+
+
+def test_an_anchor_straight_above_adds_exactly_nothing():
+    """A 3-D anchor above a 2-D agent: the horizontal gradient is exactly 0, which is no
+    information, not an underflow to refuse."""
+    G = nx.Graph()
+    G.add_node("u", pos=(0.0, 0.0))
+    for i, p in enumerate([(5.0, 0.0, 0.0), (0.0, 5.0, 0.0), (0.0, 0.0, 7.0)]):
+        G.add_node(i, pos=p, anchor=True)
+        G.add_edge("u", i)
+    np.testing.assert_allclose(fisher_matrix(G, Gaussian(1.0)), np.eye(2), atol=1e-15)

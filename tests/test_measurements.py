@@ -80,3 +80,39 @@ def test_elevation_needs_3d():
 
 def test_registry_names():
     assert set(default_modalities()) == {"range", "bearing", "elevation", "rss"}
+
+
+# ----------------------------------------------- extreme magnitudes (issue 11, class 4)
+
+
+def test_norm_neither_overflows_nor_underflows():
+    from crlb.measurements import norm
+
+    d = np.array([[3e300, 4e300], [3e-300, 4e-300], [3.0, 4.0], [0.0, 0.0], [1e308, 1e308]])
+    np.testing.assert_allclose(norm(d), [5e300, 5e-300, 5.0, 0.0, np.sqrt(2) * 1e308], rtol=1e-15)
+    assert norm(np.array([3e-320, 4e-320])) == norm(np.array([3e-320, 4e-320]))  # 0-d: no error
+    assert norm(np.zeros((0, 2))).shape == (0,)
+
+
+@pytest.mark.parametrize("scale", [1e-300, 1e-160, 1e160, 1e300])
+def test_gradients_at_extreme_separations(scale):
+    """The range gradient is a unit vector at any separation (np.linalg.norm overflowed to inf
+    at 1e200 and underflowed to 0 at 1e-200, giving 0 or nan); the others scale as 1/d."""
+    rng = np.random.default_rng(3)
+    diff = rng.uniform(-1, 1, size=(20, 3))
+    ref = {m.name: m.gradient(diff) for m in (Range(), Bearing(), RSS(), Elevation())}
+    np.testing.assert_allclose(Range().gradient(scale * diff), ref["range"], rtol=1e-15)
+    for m in (Bearing(), RSS(), Elevation()):
+        with np.errstate(over="ignore", under="ignore"):
+            expect = ref[m.name] / scale
+        got = m.gradient(scale * diff)
+        ok = np.isfinite(expect) & (np.abs(expect) > 1e-300)
+        np.testing.assert_allclose(got[ok], expect[ok], rtol=1e-13)
+    assert not Range().degenerate(scale * diff).any()
+
+
+def test_rss_p0_must_be_a_number():
+    assert RSS(p0=-40).p0 == -40.0
+    for bad in ("0", None, True, float("nan"), float("inf")):
+        with pytest.raises(InvalidParameterError, match="p0"):
+            RSS(p0=bad)
