@@ -73,7 +73,9 @@ from scipy.linalg import lapack
 from crlb.errors import InvalidParameterError
 
 from ._singular import (
+    CERT,
     DEFAULT_RTOL,
+    EPS,
     check_rtol,
     dense_inverse_blocks,
     identifiable,
@@ -197,11 +199,21 @@ def _through_link(M: NDArray[np.float64], Q, step: int) -> NDArray[np.float64]:
     ``Q`` is a scalar (``Q I``) or an ``n x n`` block. The Cholesky factor of
     ``M + Q`` is inverted as a triangular matrix and applied by matrix
     products, which for the block sizes of interest (n ~ 64) is several times
-    faster than LAPACK's triangular solves.
+    faster than LAPACK's triangular solves. Its error is about
+    ``eps max|M|``, which a scalar ``Q`` far below ``max|M|`` (an INS a
+    million times weaker than the ranging) does not dominate: the round-off
+    of a singular ``M`` would pass through the link as information, or break
+    the factorization. There (``Q < WEAK_LINK max M_ii``) the eigenvalues
+    ``lambda`` of ``M`` give it, ``Q lambda / (lambda + Q)``, with an error
+    relative to ``Q``, and those at round-off level (``<= CERT eps
+    lambda_max``, as the rule of :mod:`crlb.linalg` reads pivots) taken as
+    the zeros they stand for.
     """
     scalar = np.ndim(Q) == 0
     if scalar and Q == 0.0:
         return np.zeros_like(M)
+    if scalar and Q < WEAK_LINK * float(np.max(np.diag(M), initial=0.0)):
+        return _through_scalar_link(M, float(Q), step)
     if scalar:
         C = M.copy()
         C.flat[:: M.shape[0] + 1] += Q
@@ -210,6 +222,8 @@ def _through_link(M: NDArray[np.float64], Q, step: int) -> NDArray[np.float64]:
     c, info = lapack.dpotrf(C, lower=1, clean=1, overwrite_a=1)
     if info == 0:
         Linv, info = lapack.dtrtri(c, lower=1, overwrite_c=1)
+    if info != 0 and scalar:
+        return _through_scalar_link(M, float(Q), step)
     if info != 0:
         raise InvalidParameterError(
             f"the information at step t = {step} is not positive semidefinite "
@@ -218,6 +232,34 @@ def _through_link(M: NDArray[np.float64], Q, step: int) -> NDArray[np.float64]:
     X = Linv.T @ (Linv @ M)  # (M + Q)^{-1} M
     P = Q * X if scalar else Q @ X
     return 0.5 * (P + P.T)
+
+
+#: Below ``WEAK_LINK max M_ii`` a scalar link goes through the eigenvalues of ``M``.
+WEAK_LINK = 1e-6
+
+
+def _through_scalar_link(M: NDArray[np.float64], q: float, step: int) -> NDArray[np.float64]:
+    """``q (M + q I)^{-1} M`` by the eigenvalues of ``M`` (see :func:`_through_link`)."""
+    P = np.zeros_like(M)
+    seen = np.flatnonzero(np.diag(M) > 0)  # a zero row stays exactly zero (no information)
+    if seen.size == 0:
+        return P
+    S = M[np.ix_(seen, seen)]
+    lam, V = np.linalg.eigh(0.5 * (S + S.T))
+    if lam[0] < -1e-10 * float(np.max(np.diag(S))):  # the test of check_psd_blocks
+        raise InvalidParameterError(
+            f"the information at step t = {step} is not positive semidefinite "
+            f"(eigenvalue {lam[0]:.3g})"
+        )
+    lam = np.where(lam > CERT * EPS * lam[-1], lam, 0.0)  # round-off of a zero: no information
+    with np.errstate(under="ignore"):
+        Ps = (V * (q * lam / (lam + q))) @ V.T
+    Ps = 0.5 * (Ps + Ps.T)
+    empty = np.diag(Ps) <= 0  # underflowed to 0: its row must be 0 too (PSD)
+    Ps[empty, :] = 0.0
+    Ps[:, empty] = 0.0
+    P[np.ix_(seen, seen)] = Ps
+    return P
 
 
 def _link(Q: NDArray[np.float64], i: int):

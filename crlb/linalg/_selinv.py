@@ -212,13 +212,15 @@ def _check_matrix(F) -> tuple[sp.csr_array, np.ndarray]:
     Ft = sp.csr_array(F.T)
     Ft.sort_indices()
     if np.array_equal(F.indptr, Ft.indptr) and np.array_equal(F.indices, Ft.indices):
-        diff = F.data - Ft.data  # same pattern: compare the values directly
+        with np.errstate(over="ignore"):  # beyond the float range: inf, not symmetric
+            diff = F.data - Ft.data  # same pattern: compare the values directly
         k = int(np.argmax(np.abs(diff))) if F.nnz else 0
         worst = abs(float(diff[k])) if F.nnz else 0.0
         i = int(np.searchsorted(F.indptr, k, side="right") - 1) if F.nnz else 0
         j = int(F.indices[k]) if F.nnz else 0
     else:
-        c = (F - Ft).tocoo()
+        with np.errstate(over="ignore"):
+            c = (F - Ft).tocoo()
         k = int(np.argmax(np.abs(c.data))) if c.nnz else 0
         worst = abs(float(c.data[k])) if c.nnz else 0.0
         i, j = (int(c.row[k]), int(c.col[k])) if c.nnz else (0, 0)

@@ -157,7 +157,9 @@ def _check_dense(F: NDArray[np.float64]) -> None:
     if not np.all(np.isfinite(F)):
         raise InvalidParameterError("F contains non-finite entries")
     scale = np.max(np.abs(F)) if F.size else 0.0
-    if np.max(np.abs(F - F.T), initial=0.0) > _SYM_TOL_DENSE * max(scale, np.finfo(float).tiny):
+    with np.errstate(over="ignore"):  # |F_ij - F_ji| beyond the float range: inf, not symmetric
+        asym = np.max(np.abs(F - F.T), initial=0.0)
+    if asym > _SYM_TOL_DENSE * max(scale, np.finfo(float).tiny):
         raise InvalidParameterError("F is not symmetric")
     diag = np.diag(F)
     if np.any(diag < 0):
