@@ -17,6 +17,15 @@ iff all its coordinates are. :func:`position_bounds` then raises
 ``allow_singular=True``, reports ``inf`` for them and the exact bound for the
 localizable ones (the blocks of a generalized inverse, exact for them).
 
+Summaries follow one rule (:func:`rmse_summary`), in the properties, in
+``to_dict``, in the command line's text and JSON and in the per-step
+summaries of :mod:`crlb.mobile`: ``mean_rmse`` and ``max_rmse`` are over
+every agent, so, like ``trace(F^{-1})``, they are ``inf`` (JSON ``null``) as
+soon as one agent is not localizable; ``n_localizable`` counts the
+localizable agents, and ``mean_rmse_localizable`` / ``max_rmse_localizable``
+are the same statistics over those alone. A summary over no agent at all is
+None; none is ever nan.
+
 Examples
 --------
 >>> import numpy as np
@@ -40,11 +49,12 @@ from numpy.typing import NDArray
 
 from crlb._lib.frozen import freeze_arrays
 from crlb._lib.jsonio import json_label, json_ready
+from crlb._lib.validate import integer
 from crlb.linalg import DEFAULT_RTOL, check_rtol, dense_inverse_blocks
 
 from .errors import InvalidParameterError, NotLocalizableError
 
-__all__ = ["PositionBounds", "network_bounds", "position_bounds"]
+__all__ = ["PositionBounds", "network_bounds", "position_bounds", "rmse_summary"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,6 +72,17 @@ class PositionBounds:
     rmse : ndarray, shape (N,)
         ``sqrt(trace(covariance[k]))`` [m], the RMSE bound of each agent.
     localizable : ndarray of bool, shape (N,)
+
+    Examples
+    --------
+    Agent 1 slides along y, so the summaries over every agent are inf:
+
+    >>> b = position_bounds(np.diag([1.0, 4.0, 1.0, 0.0]), allow_singular=True)
+    >>> b.n_localizable, b.mean_rmse, b.trace, b.mean_rmse_localizable
+    (1, inf, inf, 1.4142135623730951)
+    >>> d = b.to_dict()
+    >>> d["mean_rmse"], d["n_localizable"], d["mean_rmse_localizable"]
+    (None, 1, 1.4142135623730951)
     """
 
     agents: tuple
@@ -82,20 +103,91 @@ class PositionBounds:
     def dim(self) -> int:
         return int(self.covariance.shape[-1])
 
+    @property
+    def n_localizable(self) -> int:
+        """Number of localizable agents."""
+        return int(np.count_nonzero(self.localizable))
+
+    @property
+    def mean_rmse(self) -> float | None:
+        """Mean RMSE bound over every agent [m]: inf if one is not localizable (None if N = 0)."""
+        return self.summary()["mean_rmse"]
+
+    @property
+    def max_rmse(self) -> float | None:
+        """Largest RMSE bound [m]: inf if some agent is not localizable (None if N = 0)."""
+        return self.summary()["max_rmse"]
+
+    @property
+    def mean_rmse_localizable(self) -> float | None:
+        """Mean RMSE bound over the localizable agents [m] (None if there is none)."""
+        return self.summary()["mean_rmse_localizable"]
+
+    @property
+    def max_rmse_localizable(self) -> float | None:
+        """Largest RMSE bound of a localizable agent [m] (None if there is none)."""
+        return self.summary()["max_rmse_localizable"]
+
+    def summary(self) -> dict:
+        """:func:`rmse_summary` of these bounds (Python floats: inf where a bound is)."""
+        return rmse_summary(self.rmse, self.localizable)
+
     def to_dict(self) -> dict:
-        """JSON-ready summary (inf becomes None)."""
+        """JSON-ready result: the per-agent fields and the :meth:`summary` (inf becomes None)."""
         return {
             "agents": [json_label(a) for a in self.agents],
             "rmse": json_ready(self.rmse),
             "localizable": json_ready(self.localizable),
             "covariance": json_ready(self.covariance),
             "trace": json_ready(self.trace),
-            "mean_rmse": json_ready(float(np.mean(self.rmse))) if len(self.rmse) else None,
+            **json_ready(self.summary()),
         }
 
 
+def rmse_summary(rmse: NDArray[np.float64], localizable: NDArray[np.bool_]) -> dict:
+    """The one summary rule of crlb's bounds (module docstring).
+
+    Parameters
+    ----------
+    rmse : ndarray, shape (N,)
+        RMSE bounds [m] (inf where not localizable).
+    localizable : ndarray of bool, shape (N,)
+
+    Returns
+    -------
+    dict
+        ``n_agents``; ``n_localizable``; ``mean_rmse`` and ``max_rmse`` [m]
+        over every agent (inf as soon as one is not localizable);
+        ``mean_rmse_localizable`` and ``max_rmse_localizable`` [m] over the
+        localizable agents. A statistic over no agent is None, never nan.
+
+    Examples
+    --------
+    >>> s = rmse_summary(np.array([1.0, 3.0, np.inf]), np.array([True, True, False]))
+    >>> s["n_localizable"], s["mean_rmse"], s["mean_rmse_localizable"], s["max_rmse_localizable"]
+    (2, inf, 2.0, 3.0)
+    >>> rmse_summary(np.array([np.inf]), np.array([False]))["mean_rmse_localizable"] is None
+    True
+    """
+    ok = np.asarray(localizable, dtype=bool)
+    r = np.where(ok, np.asarray(rmse, dtype=float), np.inf)
+    good = r[ok]
+
+    def stat(f, x):
+        return float(f(x)) if x.size else None
+
+    return {
+        "n_agents": int(ok.size),
+        "n_localizable": int(good.size),
+        "mean_rmse": stat(np.mean, r),
+        "max_rmse": stat(np.max, r),
+        "mean_rmse_localizable": stat(np.mean, good),
+        "max_rmse_localizable": stat(np.max, good),
+    }
+
+
 def _blocks(n: int, dim: int) -> NDArray[np.intp]:
-    if dim not in (1, 2, 3) or n % dim:
+    if n % dim:
         raise InvalidParameterError(f"F has {n} rows, which is not a multiple of dim={dim}")
     N = n // dim
     return np.arange(N)[:, None] + N * np.arange(dim)[None, :]
@@ -104,6 +196,52 @@ def _blocks(n: int, dim: int) -> NDArray[np.intp]:
 def _check_square(F, n: int) -> None:
     if F.ndim != 2 or F.shape[0] != F.shape[1]:
         raise InvalidParameterError(f"F must be a square matrix, got shape {F.shape}")
+
+
+def _as_matrix(F) -> NDArray[np.float64] | sp.csr_array:
+    """``F`` as a real float matrix (dense or CSR); numbers only (no bools, strings, complex)."""
+    if sp.issparse(F):
+        if F.dtype.kind not in "iuf":
+            raise InvalidParameterError(f"F must have real entries, got dtype {F.dtype}")
+        return sp.csr_array(F, dtype=float)
+    try:
+        A = np.asarray(F)
+        if A.dtype.kind == "O":
+            A = np.asarray(F, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(
+            f"F must be a square matrix of real numbers, got {F!r:.80}"
+        ) from None
+    if A.dtype.kind not in "iuf":
+        raise InvalidParameterError(f"F must be a matrix of real numbers, got dtype {A.dtype}")
+    A = np.asarray(A, dtype=float)
+    _check_square(A, 0)
+    return A
+
+
+def _binary_scales(F) -> NDArray[np.int64]:
+    """``e_k`` with ``F_kk 4**-e_k`` in [0.25, 1): the power-of-two scaling to unit diagonal.
+
+    Scaling by powers of two is exact, so the bounds are unchanged bit for bit
+    where nothing over- or underflows, and no intermediate can over- or
+    underflow where the bounds themselves do not (0 for a zero, negative or
+    non-finite diagonal entry, which the checks of :mod:`crlb.linalg` refuse).
+    """
+    diag = np.asarray(F.diagonal(), dtype=float)
+    ok = np.isfinite(diag) & (diag > 0)
+    e = np.zeros(diag.shape, dtype=np.int64)
+    e[ok] = np.frexp(diag[ok])[1] // 2
+    return e
+
+
+def _scaled(F, e: NDArray[np.int64]):
+    """``F_ij 2**-(e_i + e_j)`` (exact, unless an entry underflows next to a normal diagonal)."""
+    with np.errstate(under="ignore", over="ignore"):
+        if sp.issparse(F):
+            F = F.tocoo()
+            data = np.ldexp(F.data, -(e[F.row] + e[F.col]))
+            return sp.csr_array((data, (F.row, F.col)), shape=F.shape)
+        return np.ldexp(F, -(e[:, None] + e[None, :]))
 
 
 def position_bounds(
@@ -141,8 +279,17 @@ def position_bounds(
     NotLocalizableError
         Some agents' bound is infinite and ``allow_singular`` is False.
     InvalidParameterError
-        F is not square, symmetric, finite, or positive semidefinite, or
-        ``rtol`` is outside ``(0, 1)``.
+        F is not a square matrix of real numbers, not symmetric, finite, or
+        positive semidefinite, ``dim`` is not 1, 2 or 3, ``rtol`` is outside
+        ``(0, 1)``, or the bound of a localizable agent (its covariance,
+        RMSE, or the trace) exceeds the float range (1.8e308).
+
+    Notes
+    -----
+    ``F`` is first scaled by powers of two to unit diagonal (exactly), so
+    the bounds are scale-free: ``F`` with entries of 1e-300 or 1e300 [1/m^2]
+    (positions 1e150 m or 1e-150 m apart) gives the bounds of ``F`` times
+    that factor, and a bound is refused only where it is not a float.
 
     Examples
     --------
@@ -154,27 +301,57 @@ def position_bounds(
     ([True, False], [1.4142135623730951, inf])
     """
     check_rtol(rtol)
+    if integer("dim", dim) not in (1, 2, 3):
+        raise InvalidParameterError(f"dim must be 1, 2 or 3, got {dim!r}", param="dim")
+    F = _as_matrix(F)
+    _check_square(F, F.shape[0])
+    blocks = _blocks(F.shape[0], dim)
+    N = blocks.shape[0]
+    labels = _labels(agents, N)
+    e = _binary_scales(F)
     if sp.issparse(F):
         from crlb.linalg import inverse_diagonal_blocks
 
-        _check_square(F, F.shape[0])
-        blocks = _blocks(F.shape[0], dim)
-        cov, ok = inverse_diagonal_blocks(F, blocks, rtol=rtol)
+        cov, ok = inverse_diagonal_blocks(_scaled(F, e), blocks, rtol=rtol)
     else:
-        F = np.asarray(F, dtype=float)
-        _check_square(F, F.shape[0] if F.ndim else 0)
-        blocks = _blocks(F.shape[0], dim)
-        cov, ok = dense_inverse_blocks(F, blocks, rtol)
-    N = blocks.shape[0]
-    labels = tuple(range(N)) if agents is None else tuple(agents)
-    if len(labels) != N:
-        raise InvalidParameterError(f"got {len(labels)} agent labels for {N} agents")
+        cov, ok = dense_inverse_blocks(_scaled(F, e), blocks, rtol)
     if not ok.all() and not allow_singular:
         raise NotLocalizableError([labels[i] for i in np.flatnonzero(~ok)])
-    cov = np.array(cov, dtype=float)
-    cov[~ok] = np.inf
-    rmse = np.sqrt(np.trace(cov, axis1=1, axis2=2))
+    eb = e[blocks]
+    with np.errstate(over="ignore"):  # checked below: a bound beyond the float range
+        cov = np.ldexp(np.asarray(cov, dtype=float), -(eb[:, :, None] + eb[:, None, :]))
+        cov[~ok] = np.inf
+        rmse = np.sqrt(np.trace(cov, axis1=1, axis2=2))
+        total = float(np.sum(rmse[ok] ** 2))
+    _check_representable(labels, cov, rmse, ok, total)
     return PositionBounds(agents=labels, covariance=cov, rmse=rmse, localizable=ok)
+
+
+def _labels(agents, N: int) -> tuple:
+    if agents is None:
+        return tuple(range(N))
+    if isinstance(agents, str):
+        raise InvalidParameterError(f"agents must be a sequence of labels, got {agents!r:.80}")
+    try:
+        labels = tuple(agents)
+    except TypeError:
+        raise InvalidParameterError(
+            f"agents must be a sequence of labels, got {agents!r:.80}"
+        ) from None
+    if len(labels) != N:
+        raise InvalidParameterError(f"got {len(labels)} agent labels for {N} agents")
+    return labels
+
+
+def _check_representable(labels, cov, rmse, ok, total: float) -> None:
+    bad = ok & ~(np.isfinite(cov).all(axis=(1, 2)) & np.isfinite(rmse))
+    if bad.any() or not np.isfinite(total):
+        who = f"agent {labels[int(np.flatnonzero(bad)[0])]!r}" if bad.any() else "the trace"
+        raise InvalidParameterError(
+            f"the bound of {who} exceeds the float range (a covariance above 1.8e308 m^2): "
+            "F is too small in these units; express lengths in a larger unit",
+            param="F",
+        )
 
 
 def network_bounds(

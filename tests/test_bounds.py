@@ -232,3 +232,105 @@ def test_position_bounds_compare_hash_and_stay_read_only():
     for field in (b.rmse, b.covariance, b.localizable):
         with pytest.raises(ValueError, match="read-only"):
             field[0] = 0
+
+
+# ----------------------------------------------- extreme magnitudes (issue 11, class 4)
+
+
+@pytest.mark.parametrize("k", [-500, -300, -25, 25, 300, 500])
+@pytest.mark.parametrize("sparse", [False, True])
+def test_bounds_are_scale_free(k, sparse):
+    """F 4^k times larger (entries from 1e-301 to 1e301) gives covariances 4^-k times
+    smaller, bit for bit: F is scaled to unit diagonal by powers of two first; other
+    factors agree to rounding. F ~ 1e-300 used to overflow the dense path (RuntimeWarning)
+    and made the sparse one call every agent not localizable."""
+    import scipy.sparse as sp
+
+    F0 = geometry_matrix(random_network(12, 4, radius=0.6, size=1.0, rng=2))
+
+    def run(M):
+        return position_bounds(sp.csr_array(M) if sparse else M, allow_singular=True)
+
+    ref = run(F0)
+    b = run(np.ldexp(F0, 2 * k))
+    np.testing.assert_array_equal(b.localizable, ref.localizable)
+    np.testing.assert_array_equal(b.covariance, np.ldexp(ref.covariance, -2 * k))
+    c = 10.0 ** (0.6 * k)
+    np.testing.assert_allclose(run(c * F0).covariance * c, ref.covariance, rtol=1e-13)
+
+
+def test_bounds_beyond_the_float_range_are_refused():
+    """F ~ 1e-307 [1/m^2]: covariances above 1.8e308 m^2 (inf in the dense path with a
+    RuntimeWarning, 'not localizable' in the sparse one) are refused as such."""
+    import scipy.sparse as sp
+
+    F = 1e-307 * geometry_matrix(random_network(12, 4, radius=0.6, size=1.0, rng=2))
+    for M in (F, sp.csr_array(F)):
+        with pytest.raises(InvalidParameterError, match="exceeds the float range"):
+            position_bounds(M)
+
+
+@pytest.mark.parametrize(
+    ("F", "kwargs", "match"),
+    [
+        ("abc", {}, "real numbers"),
+        ([[1.0, 0.0], [0.0]], {}, "real numbers"),
+        (np.eye(2, dtype=complex), {}, "real numbers"),
+        (np.eye(2, dtype=bool), {}, "real numbers"),
+        (None, {}, "square"),
+        (np.eye(2), {"dim": True}, "dim must be an integer"),
+        (np.eye(2), {"dim": 2.0}, "dim must be an integer"),
+        (np.eye(2), {"dim": 4}, "dim must be 1, 2 or 3"),
+        (np.eye(2), {"agents": 5}, "agents must be a sequence"),
+        (np.eye(2), {"agents": "a"}, "agents must be a sequence"),
+        (np.array([[1.0, 1e308], [-1e308, 1.0]]), {"dim": 1}, "symmetric"),
+    ],
+)
+def test_position_bounds_refuses_what_is_not_a_real_matrix(F, kwargs, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        position_bounds(F, **kwargs)
+
+
+# ----------------------------------------------- one summary rule (issue 11, class 6)
+
+
+def _summary_cases():
+    """All localizable, one of three not, none: the text, JSON and properties agree."""
+    yield np.diag([1.0, 4.0, 9.0, 1.0, 4.0, 9.0]), 3, 3
+    yield np.diag([1.0, 4.0, 9.0, 1.0, 4.0, 0.0]), 3, 2
+    yield np.zeros((4, 4)), 2, 0
+
+
+@pytest.mark.parametrize(("F", "n", "k"), list(_summary_cases()))
+def test_one_summary_rule_for_properties_json_and_text(F, n, k):
+    import json
+
+    from crlb.cli._common import bounds_text
+
+    b = position_bounds(F, allow_singular=True)
+    finite = b.rmse[b.localizable]
+    d = json.loads(json.dumps(b.to_dict(), allow_nan=False))
+    assert (b.n_localizable, d["n_localizable"], d["n_agents"]) == (k, k, n)
+    if k == n:
+        assert b.mean_rmse == d["mean_rmse"] == pytest.approx(np.mean(b.rmse), rel=1e-15)
+        assert b.max_rmse == d["max_rmse"] == np.max(b.rmse)
+    else:  # over every agent: inf (JSON null), like the trace
+        assert b.mean_rmse == b.max_rmse == b.trace == np.inf
+        assert d["mean_rmse"] is d["max_rmse"] is d["trace"] is None
+    if k:
+        assert b.mean_rmse_localizable == d["mean_rmse_localizable"] == np.mean(finite)
+        assert b.max_rmse_localizable == d["max_rmse_localizable"] == np.max(finite)
+    else:
+        assert b.mean_rmse_localizable is d["mean_rmse_localizable"] is None
+    text = bounds_text(b).splitlines()[-1]
+    assert "nan" not in text and f"{n} agents, {n - k} not localizable" in text
+    assert ("mean RMSE bound inf m" in text) == (k < n)
+    if 0 < k < n:
+        assert f"over the {k} localizable: mean {np.mean(finite):.6g} m" in text
+    else:
+        assert "localizable:" not in text
+
+
+def test_summary_of_no_agents():
+    b = position_bounds(np.zeros((0, 0)))
+    assert b.mean_rmse is None and b.n_localizable == 0 and b.to_dict()["mean_rmse"] is None

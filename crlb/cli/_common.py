@@ -10,8 +10,6 @@ import argparse
 import json
 import sys
 
-import numpy as np
-
 __all__ = ["add_noise_flags", "bounds_text", "emit", "noise_components", "noise_mixture"]
 
 
@@ -68,17 +66,38 @@ def emit(args: argparse.Namespace, payload: dict, text: str) -> None:
 
 
 def bounds_text(b, limit: int = 50) -> str:
-    """A table of per-agent bounds (the first ``limit`` agents) and a summary line."""
-    finite = b.rmse[np.isfinite(b.rmse)]
+    """A table of per-agent bounds (the first ``limit`` agents) and a summary line.
+
+    The summary follows :func:`crlb.bounds.rmse_summary`, as the JSON does:
+    the mean and the maximum over every agent (``inf`` as soon as one is not
+    localizable, like the trace), then, when some but not all agents are
+    localizable, the same over those. Never ``nan``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from crlb.bounds import position_bounds
+    >>> b = position_bounds(np.diag([1.0, 4.0, 1.0, 0.0]), allow_singular=True)
+    >>> print(bounds_text(b).splitlines()[-1].replace("; ", ";\\n"))
+    2 agents, 1 not localizable;
+    mean RMSE bound inf m, max inf m (over the 1 localizable: mean 1.41421 m, max 1.41421 m);
+    trace(F^-1) inf m^2
+    """
     lines = [f"{'agent':>12} {'RMSE bound [m]':>15}"]
     for a, r in list(zip(b.agents, b.rmse))[:limit]:
         lines.append(f"{a!s:>12} {r:15.6g}")
     if len(b.agents) > limit:
         lines.append(f"{'...':>12} ({len(b.agents) - limit} more; use --json for all)")
-    lines.append(
-        f"{len(b.agents)} agents, {int((~b.localizable).sum())} not localizable; "
-        f"mean RMSE bound {np.mean(finite) if finite.size else float('nan'):.6g} m, "
-        f"max {np.max(finite) if finite.size else float('nan'):.6g} m, "
-        f"trace(F^-1) {b.trace:.6g} m^2"
-    )
+    s = b.summary()
+    n, k = s["n_agents"], s["n_localizable"]
+    if n == 0:
+        stats = "no agents"
+    else:
+        stats = f"mean RMSE bound {s['mean_rmse']:.6g} m, max {s['max_rmse']:.6g} m"
+        if 0 < k < n:
+            stats += (
+                f" (over the {k} localizable: mean {s['mean_rmse_localizable']:.6g} m, "
+                f"max {s['max_rmse_localizable']:.6g} m)"
+            )
+    lines.append(f"{n} agents, {n - k} not localizable; {stats}; trace(F^-1) {b.trace:.6g} m^2")
     return "\n".join(lines)
