@@ -77,6 +77,8 @@ array([1.42126704, 1.41421356])
 from __future__ import annotations
 
 import json
+import math
+import sys
 from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -100,6 +102,7 @@ from crlb.linalg import (
     smoothed_information,
 )
 
+from .bounds import PositionBounds, rmse_summary
 from .errors import InvalidNetworkError, InvalidParameterError
 from .fisher import links_fisher
 from .network import Links, extract_links, network_from_data, read_json
@@ -118,6 +121,11 @@ __all__ = [
 ]
 
 
+#: The displacement noise per INS reading and coordinate [m] that crlb accepts (or inf):
+#: its information 1/sigma^2 is then a normal float, [1e-306, 1e308] 1/m^2.
+SIGMA_RANGE = (1e-154, 1e153)
+
+
 def _positive(name: str, value, unit: str, *, allow_inf: bool) -> float:
     """:func:`crlb._lib.validate.real` with ``minimum=0``, in this module's words."""
     try:
@@ -125,7 +133,21 @@ def _positive(name: str, value, unit: str, *, allow_inf: bool) -> float:
     except InvalidParameterError:
         what = "> 0 (inf: no INS)" if allow_inf else "finite and > 0"
         what = what if is_real(value) else "a number"
-        raise InvalidParameterError(f"{name} must be {what} [{unit}], got {value!r}") from None
+        raise InvalidParameterError(
+            f"{name} must be {what} [{unit}], got {value!r}", param=name
+        ) from None
+
+
+def _in_range(sigma: float, what: str) -> float:
+    """``sigma`` [m] if it is inf or in :data:`SIGMA_RANGE` (``1/sigma^2`` a normal float)."""
+    low, high = SIGMA_RANGE
+    if not (sigma == np.inf or low <= sigma <= high):
+        raise InvalidParameterError(
+            f"{what} must be in [{low:g}, {high:g}] m (its information 1/sigma^2 must be a "
+            "normal float), or inf for no INS; express lengths in another unit",
+            param=what.split(" ")[0],
+        )
+    return sigma
 
 
 def displacement_sigma(
@@ -156,12 +178,18 @@ def displacement_sigma(
     ------
     InvalidParameterError
         Neither or both forms, ``sigma_ins`` without ``dt`` (or ``dt`` alone),
-        or a value that is not positive.
+        a value that is not positive, or a displacement noise outside
+        ``[1e-154, 1e153]`` m (:data:`SIGMA_RANGE`; its information
+        ``1/sigma^2`` would not be a normal float).
 
     Examples
     --------
     >>> displacement_sigma(sigma_ins=1.0, dt=0.1)
     0.1
+    >>> displacement_sigma(sigma_displacement=1e-300)
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: sigma_displacement = 1e-300 m must be in [1e-154, ...
     """
     if sigma_displacement is not None:
         if sigma_ins is not None or dt is not None:
@@ -170,15 +198,21 @@ def displacement_sigma(
                 f"(got sigma_displacement={sigma_displacement!r}, sigma_ins={sigma_ins!r}, "
                 f"dt={dt!r})"
             )
-        return _positive("sigma_displacement", sigma_displacement, "m", allow_inf=True)
+        sigma = _positive("sigma_displacement", sigma_displacement, "m", allow_inf=True)
+        return _in_range(sigma, f"sigma_displacement = {sigma!r} m")
     if sigma_ins is None or dt is None:
         raise InvalidParameterError(
             "the INS noise needs sigma_ins [m/s] together with dt [s], or sigma_displacement [m] "
             f"(got sigma_ins={sigma_ins!r}, dt={dt!r})"
         )
-    return _positive("sigma_ins", sigma_ins, "m/s", allow_inf=True) * _positive(
-        "dt", dt, "s", allow_inf=False
-    )
+    v = _positive("sigma_ins", sigma_ins, "m/s", allow_inf=True)
+    step = _positive("dt", dt, "s", allow_inf=False)
+    what = f"sigma_ins * dt = {v!r} m/s * {step!r} s"
+    if math.isfinite(v) and not math.isfinite(v * step):  # an overflow, not "no INS"
+        raise InvalidParameterError(
+            f"{what} overflows: it must be in [1e-154, 1e153] m", param="sigma_ins"
+        )
+    return _in_range(v * step, what)
 
 
 def ins_information(n_agents: int, n_steps: int, sigma: float, *, dim: int = 2) -> sp.csr_array:
@@ -192,7 +226,8 @@ def ins_information(n_agents: int, n_steps: int, sigma: float, *, dim: int = 2) 
         Number of time steps ``T`` (``T - 1`` readings per agent).
     sigma : float
         Displacement noise per reading and coordinate [m] (see
-        :func:`displacement_sigma`); ``inf`` gives the zero matrix.
+        :func:`displacement_sigma`), in ``[1e-154, 1e153]``; ``inf`` gives
+        the zero matrix.
     dim : int
         Coordinates per agent ``d``.
 
@@ -219,9 +254,10 @@ def ins_information(n_agents: int, n_steps: int, sigma: float, *, dim: int = 2) 
     """
     N = integer("n_agents", n_agents, minimum=1)
     T = integer("n_steps", n_steps, minimum=1)
-    if dim not in (1, 2, 3):
-        raise InvalidParameterError(f"dim must be 1, 2 or 3, got {dim!r}")
-    q = 1.0 / _positive("sigma", sigma, "m", allow_inf=True) ** 2
+    if integer("dim", dim) not in (1, 2, 3):
+        raise InvalidParameterError(f"dim must be 1, 2 or 3, got {dim!r}", param="dim")
+    s = _in_range(_positive("sigma", sigma, "m", allow_inf=True), f"sigma = {sigma!r} m")
+    q = 1.0 / (s * s)
     ends = np.zeros(T)
     ends[[0, -1]] = 1.0
     main = q * (2.0 - ends) if T > 1 else np.zeros(1)
@@ -366,17 +402,64 @@ class MobileBounds:
         cov = self.full_cov if self.full_cov is not None else self.causal_cov
         return 0 if cov is None else int(cov.shape[0])
 
+    def at(self, step: int, which: str = "full") -> PositionBounds:
+        """The bounds of one time step, as the static :class:`~crlb.PositionBounds`.
+
+        Parameters
+        ----------
+        step : int
+            Index of the step, ``0 .. T-1`` (the paper's ``t = step + 1``).
+        which : {"full", "causal"}
+            The smoothing or the filtering bound.
+
+        Returns
+        -------
+        PositionBounds
+            With its summaries (``mean_rmse``, ``n_localizable``, ...: the
+            one rule of :mod:`crlb.bounds`).
+
+        Raises
+        ------
+        InvalidParameterError
+            ``step`` out of range, ``which`` unknown, or that bound not computed.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> b = block_tridiagonal_bounds(np.ones((3, 1, 1)), 1.0, dim=1)
+        >>> round(b.at(2, "causal").mean_rmse, 6)
+        0.790569
+        """
+        if which not in ("full", "causal"):
+            raise InvalidParameterError(
+                f"which must be 'full' or 'causal', got {which!r}", param="which"
+            )
+        cov = self.full_cov if which == "full" else self.causal_cov
+        if cov is None:
+            raise InvalidParameterError(f"the {which} bound was not computed", param="which")
+        t = integer("step", step, minimum=0)
+        if t >= self.n_steps:
+            raise InvalidParameterError(
+                f"step must be in 0..{self.n_steps - 1}, got {step!r}", param="step"
+            )
+        rmse = self.full_rmse if which == "full" else self.causal_rmse
+        ok = self.full_localizable if which == "full" else self.causal_localizable
+        return PositionBounds(
+            agents=self.agents, covariance=cov[t], rmse=rmse[t], localizable=ok[t]
+        )
+
     def to_dict(self) -> dict:
-        """JSON-ready summary: per-step RMSE bounds (``None`` for inf) and localizability."""
+        """JSON-ready summary: per-step RMSE bounds (``None`` for inf), localizability and
+        the summaries of :func:`crlb.bounds.rmse_summary` per step (lists over the steps)."""
 
         def part(rmse, loc):
             if rmse is None:
                 return None
-            return {
-                "rmse": json_ready(rmse),
-                "localizable": loc.tolist(),
-                "mean_rmse": [float(np.mean(r)) if np.all(np.isfinite(r)) else None for r in rmse],
-            }
+            steps = [json_ready(rmse_summary(r, ok)) for r, ok in zip(rmse, loc)]
+            out = {"rmse": json_ready(rmse), "localizable": loc.tolist()}
+            for key in ("mean_rmse", "n_localizable", "mean_rmse_localizable"):
+                out[key] = [s[key] for s in steps]
+            return out
 
         return {
             "agents": [json_label(a) for a in self.agents],
@@ -468,14 +551,18 @@ def block_tridiagonal_bounds(
     check_rtol(rtol)
     if check_input:
         check_psd_blocks(G, "measurement_blocks")
+    k = _binary_scale(G, Q)
+    _check_link_scale(Q, G, k)
+    with np.errstate(under="ignore"):  # exact but for entries below 2**-1022 of the largest
+        G, Q = np.ldexp(G, -k), np.ldexp(Q, -k)
     out = {"full": (None, None, None), "causal": (None, None, None)}
     if smoothing or causal:
         Y = filtered_information(G, Q)
         if causal:
-            out["causal"] = _bounds(Y, dim, rtol)
+            out["causal"] = _bounds(Y, dim, rtol, k, labels)
         if smoothing:
             J = smoothed_information(G, Q, filtered=Y, overwrite_filtered=True)
-            out["full"] = _bounds(J, dim, rtol)
+            out["full"] = _bounds(J, dim, rtol, k, labels)
     (fr, fc, fl), (cr, cc, cl) = out["full"], out["causal"]
     return MobileBounds(
         agents=labels,
@@ -488,9 +575,51 @@ def block_tridiagonal_bounds(
     )
 
 
-def _bounds(info: NDArray[np.float64], dim: int, rtol: float):
+def _binary_scale(G: NDArray[np.float64], Q: NDArray[np.float64]) -> int:
+    """An even ``k`` with ``max|G| 2**-k`` in [0.25, 1) (``max|Q|`` if ``G = 0``).
+
+    The recursions run on ``G 2**-k`` and ``Q 2**-k``: exact (an even power
+    of two also passes square roots exactly), so the bounds are those of the
+    unscaled problem bit for bit, and no intermediate over- or underflows
+    where the bounds themselves do not.
+    """
+    top = float(np.max(np.abs(G)))
+    if top == 0.0:
+        top = float(np.max(np.abs(Q), initial=0.0))
+    return 2 * (math.frexp(top)[1] // 2) if 0.0 < top < math.inf else 0
+
+
+def _check_link_scale(Q: NDArray[np.float64], G: NDArray[np.float64], k: int) -> None:
+    """Refuse links whose information relative to ``2**k`` (the measurements') is not normal."""
+    top = np.max(np.abs(Q.reshape(Q.shape[0], -1)), axis=1) if Q.size else np.zeros(0)
+    exp = np.frexp(top)[1] - k
+    bad = (top != 0) & ((exp < sys.float_info.min_exp) | (exp > sys.float_info.max_exp))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InvalidParameterError(
+            f"coupling[{i}] (link between steps t = {i + 1} and {i + 2}) = {top[i]:.3g} 1/m^2 "
+            f"and the measurement information (up to {np.max(np.abs(G)):.3g} 1/m^2) differ by "
+            "more than the float range (a ratio beyond 1e308): the bounds cannot be computed in "
+            "these units",
+            param="coupling",
+        )
+
+
+def _bounds(info: NDArray[np.float64], dim: int, rtol: float, k: int, labels: tuple):
+    """Per-step blocks of ``info^{-1}`` for information scaled by ``2**-k``, back in m^2."""
     cov, ok = marginal_covariances(info, dim, rtol=rtol)
-    return np.sqrt(np.trace(cov, axis1=2, axis2=3)), cov, ok
+    with np.errstate(over="ignore"):  # checked below: a bound beyond the float range
+        cov = np.ldexp(cov, -k)
+        rmse = np.sqrt(np.trace(cov, axis1=2, axis2=3))
+    bad = ok & ~(np.isfinite(rmse) & np.isfinite(cov).all(axis=(2, 3)))
+    if bad.any():
+        t, a = (int(i[0]) for i in np.nonzero(bad))
+        raise InvalidParameterError(
+            f"the bound of agent {labels[a]!r} at step t = {t + 1} exceeds the float range (a "
+            "covariance above 1.8e308 m^2): the information is too small in these units",
+            param="measurement_blocks",
+        )
+    return rmse, cov, ok
 
 
 def mobile_bounds(
@@ -692,9 +821,10 @@ def mobile_summary(payload: Mapping, limit: int = 40) -> str:
     """Plain-text table of a :func:`run_mobile` result: one line per step (at most ``limit``).
 
     Each line gives the step, the mean RMSE bound over the agents (full and
-    causal, [m]; ``inf`` while some agent is not localizable) and how many
-    agents are localizable. Longer runs are subsampled evenly (first and last
-    steps always shown).
+    causal, [m]; ``inf`` while some agent is not localizable: the rule of
+    :func:`crlb.bounds.rmse_summary`, as in the JSON) and how many agents are
+    localizable. Longer runs are subsampled evenly (first and last steps
+    always shown).
 
     Examples
     --------

@@ -25,6 +25,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from crlb import Gaussian, fisher_matrix, position_bounds
+from crlb._lib.jsonio import json_ready
 from crlb.errors import InvalidNetworkError, InvalidParameterError
 from crlb.linalg import (
     block_tridiagonal_matrix,
@@ -843,3 +844,97 @@ def test_mobile_bounds_compare_hash_and_stay_read_only():
         b.full_rmse[0, 0] = 99.0
     with pytest.raises(ValueError, match="read-only"):
         b.causal_cov[0, 0, 0, 0] = 99.0
+
+
+# ----------------------------------------------- extreme magnitudes (issue 11, class 4)
+
+
+@pytest.mark.parametrize("sigma", [1e-300, 1e300, 1e-155, 2e153])
+def test_ins_noise_outside_the_float_range_is_refused(sigma):
+    """sigma_displacement = 1e-300 raised ZeroDivisionError and 1e300 OverflowError: its
+    information 1/sigma^2 must be a normal float, so sigma in [1e-154, 1e153] m (or inf)."""
+    graphs = [road_step(t) for t in range(1, 4)]
+    with pytest.raises(InvalidParameterError, match=r"must be in \[1e-154, 1e\+153\] m") as e:
+        mobile_bounds(graphs, NOISE, sigma_displacement=sigma)
+    assert e.value.param == "sigma_displacement"
+    with pytest.raises(InvalidParameterError, match=r"must be in \[1e-154"):
+        ins_information(2, 3, sigma)
+    with pytest.raises(InvalidParameterError, match="overflows"):
+        mobile_bounds(graphs, NOISE, sigma_ins=1e300, dt=1e300)  # inf, not "no INS"
+    with pytest.raises(InvalidParameterError, match="sigma_ins \\* dt"):
+        mobile_bounds(graphs, NOISE, sigma_ins=1e-200, dt=1e-200)
+    for ok in (1e-154, 1e153, np.inf):
+        mobile_bounds(graphs, NOISE, sigma_displacement=ok)
+    assert ins_information(2, 3, np.inf).nnz == 0
+
+
+@pytest.mark.parametrize("k", [-480, -200, 200, 480])
+def test_block_tridiagonal_bounds_are_scale_free(k):
+    """Measurement and link information 4^k times larger give covariances 4^-k times
+    smaller, bit for bit (the recursions run at an even power-of-two scale)."""
+    rng = np.random.default_rng(5)
+    G = random_blocks(6, 4, rng, first_full=False)
+    ref = block_tridiagonal_bounds(G, 0.7)
+    b = block_tridiagonal_bounds(np.ldexp(G, 2 * k), np.ldexp(0.7, 2 * k))
+    for got, want in ((b.full_cov, ref.full_cov), (b.causal_cov, ref.causal_cov)):
+        np.testing.assert_array_equal(got, np.ldexp(want, -2 * k))
+    np.testing.assert_array_equal(b.full_localizable, ref.full_localizable)
+
+
+def test_mobile_bounds_with_tiny_noise_scale():
+    """sigma = 1e-150 m ranging (g = 1e300) with an INS 1e-50 m used to fail 'not positive
+    semidefinite' in the recursion; it is the sigma = 1 m problem scaled by 1e-150."""
+    graphs = [road_step(t) for t in range(1, 5)]
+    ref = mobile_bounds(graphs, Gaussian(1.0), sigma_displacement=0.3)
+    b = mobile_bounds(graphs, Gaussian(1e-150), sigma_displacement=0.3e-150)
+    np.testing.assert_array_equal(b.full_localizable, ref.full_localizable)
+    np.testing.assert_allclose(b.full_rmse, 1e-150 * ref.full_rmse, rtol=1e-13)
+
+
+def test_ins_and_ranging_of_incomparable_scales_are_refused():
+    """q / g beyond 1e308: the ratio of the two informations is not a float."""
+    graphs = [road_step(t) for t in range(1, 4)]
+    with pytest.raises(InvalidParameterError, match="differ by more than the float range"):
+        mobile_bounds(graphs, Gaussian(1e150), sigma_displacement=1e-150)
+    with pytest.raises(InvalidParameterError, match="differ by more than the float range"):
+        mobile_bounds(graphs, Gaussian(1e-150), sigma_displacement=1e153)
+
+
+@pytest.mark.parametrize("sigma", [0.1, 1e6, 1e12, 1e50, 1e100, 1e153])
+def test_an_ins_far_below_the_ranging_keeps_the_rule(sigma):
+    """An INS 1e13 or more times weaker than the ranging is below the round-off of the
+    measurement information: the round-off of a singular step used to pass through the
+    link as information (a never-localizable agent was called localizable at some steps,
+    or the recursion failed). Car 'a' sees two anchors at steps 1 and 3 and car 'p' only
+    ranges to it: 'p' is moved by a null vector at every step, 'a' is tied by the INS."""
+
+    def step(seen):
+        G = nx.Graph()
+        G.add_node("a", pos=(0.0, 0.0))
+        G.add_node("p", pos=(3.0, 1.0))
+        G.add_node("A", pos=(10.0, 0.0), anchor=True)
+        G.add_node("B", pos=(0.0, 10.0), anchor=True)
+        if seen:
+            G.add_edges_from([("a", "A"), ("a", "B"), ("p", "a")])
+        return G
+
+    b = mobile_bounds([step(t % 2 == 0) for t in range(4)], Gaussian(1.0), sigma_displacement=sigma)
+    expect = np.array([[True, False]] * 4)
+    np.testing.assert_array_equal(b.full_localizable, expect)
+    np.testing.assert_array_equal(b.causal_localizable[[0, 2]], expect[[0, 2]])
+
+
+def test_step_bounds_and_summaries_follow_the_rule():
+    graphs = [road_step(t) for t in range(1, 5)]
+    b = mobile_bounds(graphs, NOISE, sigma_ins=1.0, dt=0.1)
+    d = b.to_dict()
+    for which in ("full", "causal"):
+        for t in range(b.n_steps):
+            s = b.at(t, which)
+            assert s.agents == b.agents and s.n_localizable == d[which]["n_localizable"][t]
+            assert json_ready(s.mean_rmse) == d[which]["mean_rmse"][t]
+            assert s.mean_rmse_localizable == d[which]["mean_rmse_localizable"][t]
+    assert d["causal"]["mean_rmse"][0] is None and d["causal"]["n_localizable"][0] == 1
+    for bad, match in (((9, "full"), "step must be in 0..3"), ((0, "both"), "which")):
+        with pytest.raises(InvalidParameterError, match=match):
+            b.at(*bad)
