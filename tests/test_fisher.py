@@ -215,10 +215,11 @@ def _scaled_network(scale, modality="range"):
     return G
 
 
-@pytest.mark.parametrize("k", [-1000, -500, -100, 100, 500, 1000])
+@pytest.mark.parametrize("k", [-1000, -500, -100, 40])
 def test_range_network_is_scale_free(k):
-    """Positions 2^k times farther apart (1e-301 to 1e301) give the same F for range links
-    bit for bit (unit-vector gradients), and so the same bounds up to the factor."""
+    """Positions 2^k times farther apart (1e-301 m to 1e12 m; node-link positions stop at
+    1e15 m) give the same F for range links bit for bit (unit-vector gradients), and so the
+    same bounds up to the factor: 1e-200 m apart used to count as coincident."""
     from crlb import network_bounds
 
     s = 2.0**k
@@ -238,13 +239,16 @@ def test_range_network_is_scale_free(k):
 @pytest.mark.parametrize(
     ("scale", "modality", "match"),
     [
-        (1e200, "bearing", r"is about 1e-39\d, outside the float range"),
+        (1e-200, "bearing", r"is about 1e40\d, outside the float range"),
         (1e-200, "rss", r"is about 1e40\d, outside the float range"),
+        (1e-300, "bearing", r"overflows the float range|is about 1e60\d"),
     ],
 )
 def test_link_information_outside_the_float_range_is_refused(scale, modality, match):
-    """A bearing link 1e200 m long has information ~1e-400 [1/rad^2 m^2]: it used to round to 0
-    (the link silently lost) or overflow; now the edge is named."""
+    """A bearing link 1e-200 m long has information ~1e400 [1/(rad^2 m^2)]: it overflowed to
+    a non-finite F (a RuntimeWarning); now the edge is named. (1e200 m links, whose 1e-400
+    used to round to 0, are refused the same way, or earlier by the 1e15 m limit of
+    positions.)"""
     with pytest.raises(InvalidNetworkError, match=match) as exc:
         fisher_matrix(_scaled_network(scale, modality), Gaussian(1.0))
     assert exc.value.edge is not None
@@ -255,9 +259,10 @@ def test_endpoints_beyond_the_float_range_and_overflowing_F_are_refused():
     G.add_node(0, pos=(1e308, 0.0))
     G.add_node(1, pos=(-1e308, 0.0), anchor=True)
     G.add_edge(0, 1)
-    with pytest.raises(InvalidNetworkError, match=r"more than 1\.8e308 m apart") as exc:
+    far = r"more than 1\.8e308 m apart|beyond 1e\+15 m"  # (the node-link position limit)
+    with pytest.raises(InvalidNetworkError, match=far) as exc:
         fisher_matrix(G, Gaussian(1.0))
-    assert exc.value.edge == (0, 1)
+    assert exc.value.edge == (0, 1) or exc.value.node == 0
     # every link carries g = 1.7e308: fine alone, but F sums them and overflows
     with pytest.raises(InvalidNetworkError, match="overflows the float range"):
         fisher_matrix(ring(8), Gaussian(7.7e-155))
