@@ -39,7 +39,7 @@ def run_g(args: argparse.Namespace) -> None:
     g, dg = los_nlos_information(np.asarray(args.alpha, dtype=float), los, nlos, derivative=True)
     rows = []
     for a, gi, di in zip(args.alpha, g.tolist(), dg.tolist()):
-        approx = args.sigma**2 / a if a > 0 else float("inf")
+        approx = args.sigma * args.sigma / a if a > 0 else float("inf")  # inf past 1.8e308
         row = {"alpha": a, "g": gi, "inv_g": 1.0 / gi, "sigma2_over_alpha": approx}
         if args.derivative:
             row["dg_dalpha"] = di
