@@ -45,6 +45,7 @@ crlb.errors.LawNotApplicableError: Theorem 3 does not apply: rho (N + M) = ... =
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -54,7 +55,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 
-from crlb._lib.validate import integer, positive
+from crlb._lib.validate import fraction, integer, is_real, positive
 from crlb.errors import InvalidParameterError, LawNotApplicableError, NotLocalizableError
 
 __all__ = [
@@ -113,11 +114,22 @@ def rho_disk(radius: float, area: float) -> float:
     0.19635
     """
     R, A = positive("radius", radius, unit="m"), positive("area", area, unit="m^2")
-    rho = math.pi * R * R / A
+    r = R / math.sqrt(A)  # pi r^2 without overflow or underflow of R^2
+    rho = math.pi * r * r
     if rho > 1.0:
         raise InvalidParameterError(
             f"pi R^2 / A = {rho:.4g} > 1 for radius={R:g}, area={A:g}: the disk is larger than "
             "the field; use rho_torus(R, L) or rho_square(R, L)"
+        )
+    return _probability(rho, f"R / sqrt(A) = {r:.3g}")
+
+
+def _probability(rho: float, ratio: str) -> float:
+    """``rho`` if it is a normal float, else refuse: a radius too small for its field."""
+    if not rho >= sys.float_info.min:
+        raise InvalidParameterError(
+            f"rho underflows the float range ({ratio}): the radius is too small for the field",
+            param="radius",
         )
     return rho
 
@@ -146,13 +158,13 @@ def rho_torus(radius: float, size: float) -> float:
     """
     R = positive("radius", radius, unit="m", allow_inf=True)
     L = positive("size", size, unit="m")
-    a = L / 2.0
-    if R <= a:
-        return math.pi * R * R / (L * L)
-    if R >= a * math.sqrt(2.0):
+    r = R / L  # in units of the side: no overflow or underflow of R^2 or L^2
+    if r <= 0.5:
+        return _probability(math.pi * r * r, f"R / L = {r:.3g}")
+    if r >= 0.5 * math.sqrt(2.0):
         return 1.0
-    segment = R * R * math.acos(a / R) - a * math.sqrt(R * R - a * a)
-    return (math.pi * R * R - 4.0 * segment) / (L * L)
+    segment = r * r * math.acos(0.5 / r) - 0.5 * math.sqrt(r * r - 0.25)
+    return math.pi * r * r - 4.0 * segment
 
 
 def rho_square(radius: float, size: float) -> float:
@@ -191,7 +203,8 @@ def rho_square(radius: float, size: float) -> float:
     L = positive("size", size, unit="m")
     r = R / L
     if r <= 1.0:
-        return math.pi * r * r - 8.0 / 3.0 * r**3 + 0.5 * r**4
+        rho = math.pi * r * r - 8.0 / 3.0 * r**3 + 0.5 * r**4
+        return _probability(rho, f"R / L = {r:.3g}")
     if r >= math.sqrt(2.0):
         return 1.0
     q = math.sqrt(r * r - 1.0)
@@ -209,7 +222,7 @@ def rho_square(radius: float, size: float) -> float:
 
 
 def _rho(rho) -> float:
-    x = float(rho) if isinstance(rho, (int, float, np.floating, np.integer)) else math.nan
+    x = float(rho) if is_real(rho) else math.nan  # a bool is not a probability
     if not (0.0 < x <= 1.0):
         raise InvalidParameterError(
             f"rho must be a probability in (0, 1] (pi R^2 / A, not pi R^2), got {rho!r}"
@@ -221,31 +234,47 @@ def _g(g) -> float:
     return positive("g", g, unit="1/m^2")
 
 
+def _real_array(name: str, value, what: str) -> NDArray[np.float64]:
+    """``value`` as a float array of real numbers (no strings, bools, complex numbers)."""
+    if sp.issparse(value):
+        value = value.toarray()
+    try:
+        A = np.asarray(value)
+        if A.dtype.kind == "O":
+            A = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(f"{name} must be {what}, got {value!r:.80}") from None
+    if A.dtype.kind not in "iuf":
+        raise InvalidParameterError(f"{name} must be {what}, got {value!r:.80}")
+    return A.astype(float)
+
+
 def _counts(name: str, value, minimum: int = 0) -> NDArray[np.float64]:
-    arr = np.asarray(value, dtype=float)
+    arr = _real_array(name, value, f"integer(s) >= {minimum}")
     if not np.all(np.isfinite(arr)) or np.any(arr < minimum) or np.any(arr != np.round(arr)):
         raise InvalidParameterError(f"{name} must be integer(s) >= {minimum}, got {value!r}")
     return arr
 
 
 def _symmetric_stack(F, name: str = "F_G") -> NDArray[np.float64]:
-    if sp.issparse(F):
-        F = F.toarray()
-    A = np.asarray(F, dtype=float)
-    if A.ndim < 2 or A.shape[-1] != A.shape[-2]:
+    A = _real_array(name, F, "a square matrix of real numbers (or a stack of them)")
+    if A.ndim < 2 or A.shape[-1] != A.shape[-2] or A.shape[-1] == 0:
         raise InvalidParameterError(
             f"{name} must be square (or a stack of square matrices), got shape {A.shape}"
         )
     if not np.all(np.isfinite(A)):
         raise InvalidParameterError(f"{name} contains non-finite entries")
     scale = np.max(np.abs(A), initial=0.0)
-    if np.max(np.abs(A - np.swapaxes(A, -1, -2)), initial=0.0) > 1e-10 * max(scale, 1e-300):
+    with np.errstate(over="ignore"):  # |A_ij - A_ji| beyond the float range: not symmetric
+        asym = np.max(np.abs(A - np.swapaxes(A, -1, -2)), initial=0.0)
+    if asym > 1e-10 * max(scale, 1e-300):
         raise InvalidParameterError(f"{name} is not symmetric")
     return A
 
 
 def _eigenvalues(F_G, rtol: float, what: str) -> NDArray[np.float64]:
     """Eigenvalues of a full-rank PSD F_G (stack); LawNotApplicableError if singular."""
+    rtol = fraction("rtol", rtol, interval="[0, 1)")
     A = _symmetric_stack(F_G)
     lam = np.linalg.eigvalsh(A)
     top = np.maximum(lam[..., -1:], np.finfo(float).tiny)
