@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from crlb._lib.frozen import freeze_arrays
+from crlb._lib.validate import positive
 from crlb.errors import InvalidParameterError, NotLocalizableError
 
 __all__ = ["DOP", "dop"]
@@ -55,6 +56,24 @@ class DOP:
         freeze_arrays(self)
 
 
+def _angles(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """Finite angles [rad] as a float array: real numbers only (no strings, bools, complex)."""
+    try:
+        a = np.asarray(value)
+        if a.dtype.kind == "O":
+            a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        a = np.asarray([""])  # refused just below
+    if a.dtype.kind not in "iuf":
+        raise InvalidParameterError(
+            f"{name} must be an array of angles [rad], got {value!r:.80}", param=name
+        )
+    a = a.astype(np.float64)
+    if not np.all(np.isfinite(a)):
+        raise InvalidParameterError(f"{name} has non-finite angles: {value!r:.80}", param=name)
+    return a
+
+
 def dop(az: ArrayLike, el: ArrayLike, *, clock: bool = True, max_cond: float = 1e6) -> DOP:
     """Dilution of precision of a satellite geometry.
 
@@ -81,7 +100,9 @@ def dop(az: ArrayLike, el: ArrayLike, *, clock: bool = True, max_cond: float = 1
         geometry is singular (e.g. all satellites on one cone about an axis):
         the DOP is then undefined (infinite), and no number is returned.
     InvalidParameterError
-        If ``az`` and ``el`` do not have the same shape.
+        If ``az`` and ``el`` are not arrays of real numbers of the same shape,
+        an angle is not finite or an elevation is outside [-pi/2, pi/2],
+        ``clock`` is not a bool or ``max_cond`` not a positive number.
 
     Notes
     -----
@@ -99,8 +120,15 @@ def dop(az: ArrayLike, el: ArrayLike, *, clock: bool = True, max_cond: float = 1
     >>> round(d.gdop**2, 12), round(d.hdop**2, 12), round(d.tdop**2, 12)
     (3.0, 1.333333333333, 0.333333333333)
     """
-    az = np.asarray(az, dtype=np.float64)
-    el = np.asarray(el, dtype=np.float64)
+    az, el = _angles("az", az), _angles("el", el)
+    if not isinstance(clock, (bool, np.bool_)):
+        raise InvalidParameterError(f"clock must be true or false, got {clock!r}", param="clock")
+    max_cond = positive("max_cond", max_cond, allow_inf=True)
+    if np.any(np.abs(el) > 0.5 * np.pi):
+        bad = float(el.ravel()[np.flatnonzero(np.abs(el.ravel()) > 0.5 * np.pi)[0]])
+        raise InvalidParameterError(
+            f"el must be elevations in [-pi/2, pi/2] rad, got {bad!r}", param="el"
+        )
     if az.shape != el.shape or az.ndim == 0:
         raise InvalidParameterError(
             f"az and el must be arrays of the same shape (..., n_sat), got {az.shape} and "
