@@ -48,12 +48,51 @@ from crlb._lib.validate import real
 
 from .errors import InvalidParameterError
 
-__all__ = ["RSS", "Bearing", "Elevation", "Modality", "Range", "default_modalities", "norm"]
+__all__ = [
+    "RSS",
+    "Bearing",
+    "Elevation",
+    "Modality",
+    "Range",
+    "default_modalities",
+    "norm",
+    "unit",
+]
 
 _LN10 = float(np.log(10.0))
 
 # Squared distances are safe between these (no overflow, no subnormal).
 _SAFE = (1e-150, 1e150)
+
+
+def _split(diff: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(u, d)``: ``u = diff / d`` (unit vectors) and ``d = |diff|`` over the last axis.
+
+    Rows whose squared norm is safe go directly; the others are first divided
+    by a power of two near their largest entry (exact, also for subnormal
+    entries), so ``u`` is a unit vector to rounding and ``d`` neither
+    overflows nor underflows. Zero rows give ``u = nan`` (0 / 0).
+    """
+    with np.errstate(over="ignore", under="ignore"):
+        d = np.sqrt(np.add.reduce(diff * diff, axis=-1))
+    bad = ~((d > _SAFE[0]) & (d < _SAFE[1]))
+    # 0 / 0 at coincident points: nan; x / 0 of an underflowed row: replaced below
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if not np.any(bad):
+            return diff / d[..., None], d
+        rows = np.reshape(diff[bad] if d.ndim else diff, (-1, diff.shape[-1]))
+        top = np.max(np.abs(rows), axis=-1, keepdims=True)
+        e = np.where(np.isfinite(top) & (top > 0), np.frexp(top)[1], 0)
+        with np.errstate(under="ignore", over="ignore"):  # |diff| > 1.8e308: inf
+            scaled = np.ldexp(rows, -e)
+            ds = np.sqrt(np.add.reduce(scaled * scaled, axis=-1))
+            fixed = np.ldexp(ds, e[:, 0])
+        if d.ndim == 0:
+            return (scaled / ds[:, None])[0], fixed[0]
+        u = diff / d[..., None]
+        u[bad] = scaled / ds[:, None]
+    d[bad] = fixed
+    return u, d
 
 
 def norm(diff: ArrayLike) -> NDArray[np.float64]:
@@ -72,22 +111,18 @@ def norm(diff: ArrayLike) -> NDArray[np.float64]:
     >>> bool(norm(2.0**-1000 * np.array([3.0, 4.0])) == 5.0 * 2.0**-1000)
     True
     """
-    diff = np.asarray(diff, dtype=float)
-    with np.errstate(over="ignore", under="ignore"):
-        d = np.sqrt(np.add.reduce(diff * diff, axis=-1))
-    bad = ~((d > _SAFE[0]) & (d < _SAFE[1]))
-    if not np.any(bad):
-        return d
-    rows = diff[bad] if d.ndim else diff[None]
-    top = np.max(np.abs(rows), axis=-1, keepdims=True)
-    e = np.where(np.isfinite(top) & (top > 0), np.frexp(top)[1], 0)
-    with np.errstate(under="ignore", invalid="ignore"):
-        unit = np.ldexp(rows, -e)
-        fixed = np.ldexp(np.sqrt(np.add.reduce(unit * unit, axis=-1)), e[..., 0])
-    if d.ndim == 0:
-        return fixed[0]
-    d[bad] = fixed
-    return d
+    return _split(np.asarray(diff, dtype=float))[1]
+
+
+def unit(diff: ArrayLike) -> NDArray[np.float64]:
+    """``diff / |diff|`` over the last axis: unit vectors at any scale (nan for a zero row).
+
+    Examples
+    --------
+    >>> unit(np.array([[0.0, 5e-324], [3e300, 4e300]])).tolist()
+    [[0.0, 1.0], [0.6, 0.8]]
+    """
+    return _split(np.asarray(diff, dtype=float))[0]
 
 
 @dataclass(frozen=True)
@@ -123,9 +158,7 @@ class Range(Modality):
         return norm(diff)
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
-        diff = np.asarray(diff, dtype=float)
-        with np.errstate(invalid="ignore"):  # 0 / 0 at coincident points: nan
-            return diff / norm(diff)[..., None]
+        return unit(diff)
 
 
 @dataclass(frozen=True)
@@ -145,11 +178,11 @@ class Bearing(Modality):
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = np.asarray(diff, dtype=float)
-        rho = np.hypot(diff[..., 0], diff[..., 1])
+        u, rho = _split(diff[..., :2])  # the horizontal direction and distance
         grad = np.zeros_like(diff)
         with np.errstate(over="ignore", invalid="ignore"):  # +-inf beyond the range; nan at 0
-            grad[..., 0] = -(diff[..., 1] / rho) / rho
-            grad[..., 1] = (diff[..., 0] / rho) / rho
+            grad[..., 0] = -u[..., 1] / rho
+            grad[..., 1] = u[..., 0] / rho
         return grad
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -172,14 +205,14 @@ class Elevation(Modality):
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = _require_3d(np.asarray(diff, dtype=float))
-        rho = np.hypot(diff[..., 0], diff[..., 1])
-        d = np.hypot(rho, diff[..., 2])
+        h, rho = _split(diff[..., :2])  # horizontal direction and distance
+        v, d = _split(diff)  # line-of-sight direction and distance
+        cos_el = np.hypot(v[..., 0], v[..., 1])
         grad = np.empty_like(diff)
         with np.errstate(over="ignore", invalid="ignore"):  # +-inf beyond the range; nan at 0
-            sin_el = diff[..., 2] / d
-            grad[..., 0] = -(sin_el * (diff[..., 0] / rho)) / d
-            grad[..., 1] = -(sin_el * (diff[..., 1] / rho)) / d
-            grad[..., 2] = (rho / d) / d
+            grad[..., 0] = -(v[..., 2] * h[..., 0]) / d
+            grad[..., 1] = -(v[..., 2] * h[..., 1]) / d
+            grad[..., 2] = cos_el / d
         return grad
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
@@ -212,11 +245,10 @@ class RSS(Modality):
     def gradient(
         self, diff: ArrayLike, path_loss_exponent: ArrayLike = 2.0, **params: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        diff = np.asarray(diff, dtype=float)
         n_p = np.asarray(path_loss_exponent, dtype=float)
-        d = norm(diff)[..., None]
+        u, d = _split(np.asarray(diff, dtype=float))
         with np.errstate(over="ignore", invalid="ignore"):  # +-inf beyond the range; nan at 0
-            return (-10.0 / _LN10) * n_p[..., None] * ((diff / d) / d)
+            return (-10.0 / _LN10) * n_p[..., None] * (u / d[..., None])
 
 
 def _require_3d(diff: NDArray[np.float64]) -> NDArray[np.float64]:
