@@ -205,7 +205,7 @@ class Elevation(Modality):
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = _require_3d(np.asarray(diff, dtype=float))
-        h, rho = _split(diff[..., :2])  # horizontal direction and distance
+        h = _split(diff[..., :2])[0]  # the horizontal direction
         v, d = _split(diff)  # line-of-sight direction and distance
         cos_el = np.hypot(v[..., 0], v[..., 1])
         grad = np.empty_like(diff)

@@ -81,8 +81,9 @@ WRONG = st.one_of(
 )
 
 
-def numbers(typical: st.SearchStrategy = st.floats(0.1, 10.0)) -> st.SearchStrategy:
+def numbers(typical: st.SearchStrategy | None = None) -> st.SearchStrategy:
     """Mostly numbers (typical, extreme, any float, ints), sometimes a wrong type."""
+    typical = st.floats(0.1, 10.0) if typical is None else typical
     return st.one_of(typical, typical, EXTREME, ANY_FLOAT, st.integers(-(10**20), 10**20), WRONG)
 
 
