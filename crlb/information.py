@@ -65,11 +65,22 @@ _GL_ORDER = 20
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(_GL_ORDER)
 
 
-def _quadrature(model: NoiseModel) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Nodes and weights of composite Gauss-Legendre over the model's breakpoints."""
+def _quadrature(
+    model: NoiseModel, original: NoiseModel | None = None
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Nodes and weights of composite Gauss-Legendre over the model's breakpoints.
+
+    ``model`` is the standardized form of ``original`` (named in the error).
+    """
     edges = np.unique(model.quadrature_points())
-    mid = 0.5 * (edges[1:] + edges[:-1])
-    half = 0.5 * (edges[1:] - edges[:-1])
+    if not np.all(np.isfinite(edges)):
+        raise InvalidParameterError(
+            f"the scales of {original or model!r} span more than the float range (a "
+            "breakpoint of its quadrature overflows in units of its narrowest scale)",
+            param="sigma",
+        )
+    mid = 0.5 * edges[1:] + 0.5 * edges[:-1]  # (a + b) / 2, exactly, without overflow
+    half = 0.5 * edges[1:] - 0.5 * edges[:-1]
     nodes = (mid[:, None] + half[:, None] * _GL_X).ravel()
     weights = (half[:, None] * _GL_W).ravel()
     return nodes, weights
@@ -210,17 +221,24 @@ def _fisher_information(noise: NoiseModel) -> float:
     if isinstance(unit, Gaussian):
         g = 1.0 / unit.sigma**2
     else:
-        nodes, weights = _quadrature(unit)
+        nodes, weights = _quadrature(unit, noise)
         integrand = _p_score2(np.asarray(unit.logpdf(nodes)), np.asarray(unit.score(nodes)))
         g = _checked(math.fsum(weights * integrand), f"g for {noise!r}")
     return float(_to_units(g, e, f"g of {noise!r}"))
 
 
 def _alpha_array(alpha: ArrayLike) -> NDArray[np.float64]:
-    try:
-        a = np.asarray(alpha, dtype=float)
+    try:  # numbers only: not "0.5", not True (numpy would convert both)
+        a = np.asarray(alpha)
+        if a.dtype.kind == "O":
+            a = np.asarray(alpha, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidParameterError(f"alpha must be numbers in [0, 1], got {alpha!r}") from None
+        a = np.asarray("")  # refused just below
+    if a.dtype.kind not in "iuf":
+        raise InvalidParameterError(
+            f"alpha must be numbers in [0, 1], got {alpha!r:.80}", param="alpha"
+        )
+    a = a.astype(float)
     bad = ~(np.isfinite(a) & (a >= 0.0) & (a <= 1.0))
     if bad.any():
         i = np.argwhere(bad)[0]
@@ -295,10 +313,11 @@ def los_nlos_information(
         _require_regular("nlos", nlos)
     flat = a.ravel()
     ends = {1.0: los, 0.0: nlos}
-    unit, e = Mixture((los, nlos), weights=(0.5, 0.5)).standardized()
+    pair = Mixture((los, nlos), weights=(0.5, 0.5))
+    unit, e = pair.standardized()
     what = f"g(alpha) of alpha {los!r} + (1 - alpha) {nlos!r}"
     los, nlos = unit.components  # the same pair in units of 2**e (scale-free)
-    nodes, weights = _quadrature(unit)
+    nodes, weights = _quadrature(unit, pair)
     log_l, log_n = np.asarray(los.logpdf(nodes)), np.asarray(nlos.logpdf(nodes))
     s_l, s_n = np.asarray(los.score(nodes)), np.asarray(nlos.score(nodes))
     with np.errstate(divide="ignore"):  # log(0) = -inf at alpha = 0 or 1: weight 0

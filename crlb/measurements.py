@@ -186,7 +186,8 @@ class Bearing(Modality):
         return grad
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
-        return ~(np.hypot(diff[..., 0], diff[..., 1]) > 0)
+        with np.errstate(over="ignore"):  # inf > 0: not degenerate
+            return ~(np.hypot(diff[..., 0], diff[..., 1]) > 0)
 
 
 @dataclass(frozen=True)
@@ -216,7 +217,8 @@ class Elevation(Modality):
         return grad
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
-        return ~(np.hypot(diff[..., 0], diff[..., 1]) > 0)
+        with np.errstate(over="ignore"):  # inf > 0: not degenerate
+            return ~(np.hypot(diff[..., 0], diff[..., 1]) > 0)
 
 
 @dataclass(frozen=True)

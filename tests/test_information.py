@@ -515,3 +515,10 @@ def test_widely_separated_scales_in_one_mixture() -> None:
     los, nlos = Gaussian(1e-150), Gaussian(1e150)
     g = los_nlos_information([0.0, 1e-10, 0.5, 1.0], los, nlos)
     np.testing.assert_allclose(g, [1e-300, 1e290, 5e299, 1e300], rtol=1e-14)
+
+
+@pytest.mark.parametrize("alpha", ["0.5", True, [0.5, "0.2"], [True], 1 + 0j, None, object()])
+def test_alpha_must_be_numbers(alpha) -> None:
+    """numpy would read "0.5" as 0.5 and True as 1.0: the rule is numbers for numbers."""
+    with pytest.raises(InvalidParameterError, match="alpha must be"):
+        los_nlos_information(alpha, Gaussian(1.0), ExGaussian(1.0, tau=2.0))

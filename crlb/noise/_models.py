@@ -649,6 +649,8 @@ def paper_mixture(
     """
     a = fraction("paper_mixture: alpha", alpha)
     los = Gaussian(sigma)
+    if not isinstance(nlos, str):
+        nlos = repr(nlos)  # refused below, by name
     if nlos == "gaussian":
         t = real("paper_mixture: tau", tau, minimum=0.0)
         delayed: NoiseModel = Gaussian(math.hypot(los.sigma, t), loc=t)  # no overflow in var
