@@ -444,6 +444,9 @@ def random_network(
     >>> len(agents(G)), len(anchors(G))
     (20, 4)
     """
+    integer("dim", dim)  # an int (not an array, a float or a bool), checked against 2, 3 below
+    if not isinstance(torus, (bool, np.bool_)):
+        raise InvalidParameterError(f"torus must be true or false, got {torus!r}", param="torus")
     n_agents = integer("n_agents", n_agents, minimum=1)
     n_anchors = integer("n_anchors", n_anchors, minimum=0)
     if dim not in (2, 3):
