@@ -320,6 +320,7 @@ class Scenario:
             raise InvalidParameterError(
                 f"constellation: {exc}", **{**exc.fields, "param": "constellation"}
             ) from None
+        self.noise_models()  # sigma and tau within the noise models' ranges, checked now
 
     # ---- derived quantities ------------------------------------------------------------------
 
