@@ -291,8 +291,9 @@ def matrices(draw):
         A = np.array(draw(st.lists(st.floats(-3, 3), min_size=n * rank, max_size=n * rank)))
         A = A.reshape(n, rank)
         F = A @ A.T
-        if kind == "scaled":  # an exact power of two of any size
-            F = np.ldexp(F, draw(st.integers(-1100, 1100)))
+        if kind == "scaled":  # an exact power of two of any size (inf past the range)
+            with np.errstate(over="ignore", under="ignore"):
+                F = np.ldexp(F, draw(st.integers(-1100, 1100)))
         return F
     M = np.array(draw(st.lists(entry, min_size=n * n, max_size=n * n)), dtype=float)
     M = M.reshape(n, n)
@@ -446,7 +447,10 @@ def test_mobile_bounds_scalar_parameters(
             ),
             "prior_sigma": numbers(st.floats(0.1, 50.0)),
             "week": st.one_of(st.none(), counts(3000)),
-            "lane_directions": st.one_of(st.none(), WRONG, st.lists(counts(1), max_size=4)),
+            # wrong types here are the readers' fuzz (tests/fuzz/test_settings.py)
+            "lane_directions": st.one_of(
+                st.none(), st.lists(st.sampled_from([1, -1, 0, 2]), max_size=4)
+            ),
         },
     )
 )
