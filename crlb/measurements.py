@@ -202,7 +202,7 @@ class Elevation(Modality):
 
     def value(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = _require_3d(np.asarray(diff, dtype=float))
-        return np.arctan2(diff[..., 2], np.hypot(diff[..., 0], diff[..., 1]))
+        return np.arctan2(diff[..., 2], norm(diff[..., :2]))
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = _require_3d(np.asarray(diff, dtype=float))
