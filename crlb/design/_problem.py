@@ -224,6 +224,7 @@ class DesignProblem:
         if self.rho is not None:
             set_(self, "rho", fraction("rho", self.rho, interval="(0, 1]"))
         self.g()  # validates the noise models
+        self.rho_value()  # and that rho is a probability (R not vanishingly small for L)
 
     @classmethod
     def from_density(cls, n_agents: int, density: float, **kw: Any) -> DesignProblem:
