@@ -97,6 +97,21 @@ __all__ = [
 _CHUNK = 256
 
 
+def _real_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """``value`` as a float array of real numbers: no strings, bools or complex numbers."""
+    try:
+        A = np.asarray(value)
+        if A.dtype.kind == "O":
+            A = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        A = np.asarray("")  # refused just below
+    if A.dtype.kind not in "iuf":
+        raise InvalidParameterError(
+            f"{name} must be real numbers [1/m^2], got {value!r:.80}", param=name
+        )
+    return A.astype(float)
+
+
 def as_information_blocks(blocks: ArrayLike, name: str = "blocks") -> NDArray[np.float64]:
     """``blocks`` as a float array of shape (T, n, n) with finite entries.
 
@@ -122,7 +137,7 @@ def as_information_blocks(blocks: ArrayLike, name: str = "blocks") -> NDArray[np
     >>> as_information_blocks([[[1.0]]]).shape
     (1, 1, 1)
     """
-    G = np.asarray(blocks, dtype=float)
+    G = _real_array(name, blocks)
     if G.ndim != 3 or G.shape[1] != G.shape[2] or G.shape[0] < 1 or G.shape[1] < 1:
         raise InvalidParameterError(
             f"{name} must have shape (T, n, n) with T, n >= 1, got {np.shape(blocks)}"
@@ -159,7 +174,7 @@ def as_coupling(coupling: ArrayLike, T: int, n: int) -> NDArray[np.float64]:
     >>> as_coupling(2.0, 3, 1)
     array([2., 2.])
     """
-    Q = np.asarray(coupling, dtype=float)
+    Q = _real_array("coupling", coupling)
     if Q.ndim == 0:
         Q = np.full(T - 1, float(Q))
     if Q.shape == (T - 1,):
