@@ -281,20 +281,25 @@ def test_random_network_and_its_bounds(n_agents, n_anchors, radius, size, dim, t
 
 
 @st.composite
+def psd(draw, n: int):
+    """A PSD n x n matrix of random rank, sometimes times a power of two of any size."""
+    rank = draw(st.integers(0, n))
+    A = np.array(draw(st.lists(st.floats(-3, 3), min_size=n * rank, max_size=n * rank)))
+    F = A.reshape(n, rank) @ A.reshape(n, rank).T
+    if draw(st.booleans()):  # an exact power of two of any size (inf past the range)
+        with np.errstate(over="ignore", under="ignore"):
+            F = np.ldexp(F, draw(st.integers(-1100, 1100)))
+    return F
+
+
+@st.composite
 def matrices(draw):
     """Small matrices: symmetric PSD, symmetric arbitrary, or anything, with any entries."""
     n = draw(st.sampled_from([0, 1, 2, 3, 4, 6]))
     entry = st.one_of(st.floats(-3.0, 3.0), EXTREME, ANY_FLOAT)
-    kind = draw(st.sampled_from(["psd", "psd", "symmetric", "any", "scaled"]))
-    if kind in ("psd", "scaled"):
-        rank = draw(st.integers(0, n))
-        A = np.array(draw(st.lists(st.floats(-3, 3), min_size=n * rank, max_size=n * rank)))
-        A = A.reshape(n, rank)
-        F = A @ A.T
-        if kind == "scaled":  # an exact power of two of any size (inf past the range)
-            with np.errstate(over="ignore", under="ignore"):
-                F = np.ldexp(F, draw(st.integers(-1100, 1100)))
-        return F
+    kind = draw(st.sampled_from(["psd", "psd", "symmetric", "any"]))
+    if kind == "psd":
+        return draw(psd(n))
     M = np.array(draw(st.lists(entry, min_size=n * n, max_size=n * n)), dtype=float)
     M = M.reshape(n, n)
     return np.triu(M) + np.triu(M, 1).T if kind == "symmetric" else M
@@ -411,6 +416,36 @@ def test_mobile_bounds_scalar_parameters(
             assert not np.isnan(rmse).any() and np.all(np.isfinite(rmse[ok]))
             assert np.all(np.isinf(rmse[~ok]))
     in_silence(b.to_dict)
+
+
+@st.composite
+def block_stacks(draw):
+    """T blocks of PSD matrices at any scale, or arbitrary arrays (any entries, any shape)."""
+    T, n = draw(st.integers(1, 4)), draw(st.sampled_from([1, 2, 4]))
+    if draw(st.booleans()):
+        return np.stack([draw(psd(n)) for _ in range(T)])
+    shape = draw(st.sampled_from([(T, n, n), (T, n), (n,), (T, n, n + 1), (0, n, n)]))
+    entry = st.one_of(st.floats(-3.0, 3.0), EXTREME, ANY_FLOAT)
+    flat = draw(st.lists(entry, min_size=math.prod(shape), max_size=math.prod(shape)))
+    return np.array(flat, dtype=float).reshape(shape)
+
+
+@fuzz_settings()
+@given(
+    blocks=st.one_of(block_stacks(), block_stacks(), WRONG),
+    coupling=st.one_of(numbers(st.floats(0.01, 10.0)), st.lists(numbers(), max_size=3), WRONG),
+    dim=st.one_of(st.sampled_from([1, 2]), counts(3)),
+    rtol=st.one_of(st.just(1e-10), numbers(st.floats(1e-12, 0.5))),
+)
+def test_block_tridiagonal_bounds(blocks, coupling, dim, rtol):
+    from crlb.mobile import block_tridiagonal_bounds
+
+    b = outcome(block_tridiagonal_bounds, blocks, coupling, dim=dim, rtol=rtol)
+    if b is None:
+        return
+    for rmse, ok in ((b.full_rmse, b.full_localizable), (b.causal_rmse, b.causal_localizable)):
+        assert not np.isnan(rmse).any() and np.all(np.isfinite(rmse[ok]))
+        assert np.all(np.isinf(rmse[~ok]))
 
 
 # -------------------------------------------------- vehicular, design and gnss
