@@ -307,7 +307,7 @@ def position_bounds(
     _check_square(F, F.shape[0])
     blocks = _blocks(F.shape[0], dim)
     N = blocks.shape[0]
-    labels = _labels(agents, N)
+    labels = agent_labels(agents, N)
     e = _binary_scales(F)
     if sp.issparse(F):
         from crlb.linalg import inverse_diagonal_blocks
@@ -327,7 +327,19 @@ def position_bounds(
     return PositionBounds(agents=labels, covariance=cov, rmse=rmse, localizable=ok)
 
 
-def _labels(agents, N: int) -> tuple:
+def agent_labels(agents: Sequence[Hashable] | None, N: int) -> tuple:
+    """``agents`` as a tuple of ``N`` labels (``0..N-1`` if None).
+
+    Raises
+    ------
+    InvalidParameterError
+        ``agents`` is not a sequence (a string is not), or not of length ``N``.
+
+    Examples
+    --------
+    >>> agent_labels(None, 3), agent_labels(["a", "b"], 2)
+    ((0, 1, 2), ('a', 'b'))
+    """
     if agents is None:
         return tuple(range(N))
     if isinstance(agents, str):

@@ -102,7 +102,7 @@ from crlb.linalg import (
     smoothed_information,
 )
 
-from .bounds import PositionBounds, rmse_summary
+from .bounds import PositionBounds, agent_labels, rmse_summary
 from .errors import InvalidNetworkError, InvalidParameterError
 from .fisher import links_fisher
 from .network import Links, extract_links, network_from_data, read_json
@@ -542,12 +542,9 @@ def block_tridiagonal_bounds(
     G = as_information_blocks(measurement_blocks, "measurement_blocks")
     T, n, _ = G.shape
     Q = as_coupling(coupling, T, n)
-    if dim not in (1, 2, 3) or n % dim:
+    if integer("dim", dim) not in (1, 2, 3) or n % dim:
         raise InvalidParameterError(f"blocks have {n} rows, which is not a multiple of dim={dim}")
-    N = n // dim
-    labels = tuple(range(N)) if agents is None else tuple(agents)
-    if len(labels) != N:
-        raise InvalidParameterError(f"got {len(labels)} agent labels for {N} agents")
+    labels = agent_labels(agents, n // dim)
     check_rtol(rtol)
     if check_input:
         check_psd_blocks(G, "measurement_blocks")

@@ -409,13 +409,25 @@ def test_mobile_bounds_scalar_parameters(
         smoothing=smoothing,
         causal=causal,
     )
-    if b is None:
-        return
-    for rmse, ok in ((b.full_rmse, b.full_localizable), (b.causal_rmse, b.causal_localizable)):
-        if rmse is not None:
-            assert not np.isnan(rmse).any() and np.all(np.isfinite(rmse[ok]))
-            assert np.all(np.isinf(rmse[~ok]))
-    in_silence(b.to_dict)
+    if b is not None:
+        for rmse, ok in (
+            (b.full_rmse, b.full_localizable),
+            (b.causal_rmse, b.causal_localizable),
+        ):
+            if rmse is not None:
+                assert not np.isnan(rmse).any() and np.all(np.isfinite(rmse[ok]))
+                assert np.all(np.isinf(rmse[~ok]))
+        in_silence(b.to_dict)
+
+
+@fuzz_settings()
+@given(n_agents=counts(4), n_steps=counts(5), sigma=INS, dim=st.one_of(counts(3), WRONG))
+def test_ins_information(n_agents, n_steps, sigma, dim):
+    from crlb import ins_information
+
+    F = outcome(ins_information, n_agents, n_steps, sigma, dim=dim)
+    if F is not None:
+        assert np.all(np.isfinite(F.data)) and F.shape == (n_steps * dim * n_agents,) * 2
 
 
 @st.composite
@@ -436,11 +448,12 @@ def block_stacks(draw):
     coupling=st.one_of(numbers(st.floats(0.01, 10.0)), st.lists(numbers(), max_size=3), WRONG),
     dim=st.one_of(st.sampled_from([1, 2]), counts(3)),
     rtol=st.one_of(st.just(1e-10), numbers(st.floats(1e-12, 0.5))),
+    agents=st.one_of(st.none(), st.none(), WRONG, st.lists(st.integers(), max_size=4)),
 )
-def test_block_tridiagonal_bounds(blocks, coupling, dim, rtol):
+def test_block_tridiagonal_bounds(blocks, coupling, dim, rtol, agents):
     from crlb.mobile import block_tridiagonal_bounds
 
-    b = outcome(block_tridiagonal_bounds, blocks, coupling, dim=dim, rtol=rtol)
+    b = outcome(block_tridiagonal_bounds, blocks, coupling, dim=dim, rtol=rtol, agents=agents)
     if b is None:
         return
     for rmse, ok in ((b.full_rmse, b.full_localizable), (b.causal_rmse, b.causal_localizable)):
