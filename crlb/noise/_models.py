@@ -32,6 +32,14 @@ True
 Densities are evaluated in log space (the ex-Gaussian through ``log_ndtr`` and
 ``erfcx``, mixtures through ``logsumexp`` and responsibilities), so ``logpdf`` and
 ``score`` stay finite and accurate far in both tails where ``pdf`` underflows.
+
+Ranges: every length (``sigma``, ``tau`` of :class:`Exponential`, the width of
+:class:`Uniform`) is a finite float of at least 2.2e-308 (so its inverse is
+finite), and an ex-Gaussian has ``tau / sigma`` in ``[1e-300, 1e300]``;
+outside, the constructor raises :class:`~crlb.errors.InvalidParameterError`
+naming the parameter. Inside, nothing overflows: ``mean`` and ``var`` are
+``inf`` where they exceed the float range, and :func:`crlb.fisher_information`
+works in units of the model's own scale (``NoiseModel.standardized``).
 """
 
 from __future__ import annotations
