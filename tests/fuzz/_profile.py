@@ -16,7 +16,7 @@ LONG = os.environ.get("CRLB_FUZZ", "") not in ("", "0")
 
 
 def fuzz_settings(max_examples: int = 60, **overrides: Any) -> settings:
-    """Hypothesis settings for one fuzz test: ``max_examples`` in CI, 50 times more with CRLB_FUZZ=1."""
+    """Hypothesis settings: ``max_examples`` in CI, 50 times more with ``CRLB_FUZZ=1``."""
     return settings(
         max_examples=max_examples * 50 if LONG else max_examples,
         deadline=None,
