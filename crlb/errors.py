@@ -31,6 +31,7 @@ __all__ = [
     "NotLocalizableError",
     "SweepError",
     "SweepStoreWarning",
+    "SweepWorkersWarning",
 ]
 
 FIELDS = ("param", "node", "edge", "path", "line", "column")
@@ -250,4 +251,9 @@ class AlmanacFormatError(InvalidParameterError):
 
 
 class SweepStoreWarning(UserWarning):
-    """A file of a sweep store was unreadable and its units are computed again."""
+    """A sweep store could not be used as asked: a file of it was unreadable (its units are
+    computed again), or it cannot be written (results are computed but not saved)."""
+
+
+class SweepWorkersWarning(UserWarning):
+    """A sweep asked for more worker processes than the machine can run; fewer are used."""

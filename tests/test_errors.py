@@ -100,8 +100,9 @@ def test_every_exception_class_of_crlb_is_defined_in_crlb_errors():
 
 
 def test_the_top_level_exports_the_general_errors():
-    general = {n for n in errors.__all__ if n not in ("AlmanacFormatError", "SweepStoreWarning")}
+    sweep_only = ("SweepStoreWarning", "SweepWorkersWarning")
+    general = {n for n in errors.__all__ if n not in ("AlmanacFormatError", *sweep_only)}
     assert general <= set(crlb.__all__)
     assert all(getattr(crlb, n) is getattr(errors, n) for n in general)
     assert crlb.gnss.AlmanacFormatError is AlmanacFormatError
-    assert crlb.sweep.SweepStoreWarning is errors.SweepStoreWarning
+    assert all(getattr(crlb.sweep, n) is getattr(errors, n) for n in sweep_only)
