@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from crlb._lib.outputs import output_directory, output_file
 from crlb.errors import InvalidParameterError
 
 __all__ = ["DPI", "DRAFT_DPI", "save_figure"]
@@ -55,7 +56,10 @@ def save_figure(
     Raises
     ------
     InvalidParameterError
-        Without ``name``, ``out`` has no suffix to tell the format.
+        Checked before anything is written: without ``name``, ``out`` has no
+        suffix or one matplotlib cannot write, is a directory, or its
+        directory cannot be created; with ``name``, ``out`` is a file or cannot
+        be created. Also when the operating system refuses the write.
 
     Examples
     --------
@@ -69,26 +73,41 @@ def save_figure(
     >>> names
     ['demo.png', 'demo.pdf', 'demo.svg']
     """
+    return _save(fig, out, name, draft=draft, param="out", **kw)
+
+
+def _save(
+    fig: Any, out: str | Path, name: str | None, *, draft: bool, param: str, **kw: Any
+) -> list[Path]:
+    """:func:`save_figure`, its errors naming the caller's parameter ``param``."""
     dpi = DRAFT_DPI if draft else DPI
     if name is None:
-        path = Path(out)
+        path = output_file(out, param=param, figure=True)
         fmt = path.suffix.lower().lstrip(".")
-        if not fmt:
-            raise InvalidParameterError(
-                f"cannot tell the figure format of {str(path)!r}: give a suffix such as .png or "
-                ".pdf (or a directory and a name for both)"
-            )
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, **({"dpi": dpi} if fmt in _RASTER else {}), **kw)
         paths = [path]
+        _write(fig, path, param=param, **({"dpi": dpi} if fmt in _RASTER else {}), **kw)
     else:
-        folder = Path(out)
-        folder.mkdir(parents=True, exist_ok=True)
+        folder = output_directory(out, param=param)
         paths = [folder / f"{name}.png", folder / f"{name}.pdf"]
-        fig.savefig(paths[0], dpi=dpi, **kw)
-        fig.savefig(paths[1], **kw)
+        for p in paths:
+            output_file(p, param=param)
+        _write(fig, paths[0], param=param, dpi=dpi, **kw)
+        _write(fig, paths[1], param=param, **kw)
     _release(fig)
     return paths
+
+
+def _write(fig: Any, path: Path, *, param: str, **kw: Any) -> None:
+    """``fig.savefig(path)`` into a directory created if needed; an OS error names the file."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, **kw)
+    except OSError as exc:  # e.g. the disk filled up: the message names the file
+        raise InvalidParameterError(
+            f"{param} {path}: cannot write the figure: {exc.strerror or exc}",
+            param=param,
+            path=str(path),
+        ) from exc
 
 
 def _release(fig: Any) -> None:
@@ -101,5 +120,5 @@ def _release(fig: Any) -> None:
 def _finish(fig: Any, path: str | Path | None, **kw: Any) -> Any:
     """``fig``, written to ``path`` first when one is given (a plot function's last step)."""
     if path is not None:
-        save_figure(fig, path, **kw)
+        _save(fig, path, None, draft=False, param="path", **kw)
     return fig
