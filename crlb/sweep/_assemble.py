@@ -96,14 +96,76 @@ def dataset(
 
 
 def load(st: Store, g: Grid, results: Results) -> None:
-    """Fill ``results`` with the stored units of this grid."""
+    """Fill ``results`` with the stored units of this grid.
+
+    A unit held by two chunk files must have the same values in both (bit for
+    bit, NaN equal to NaN): the results are deterministic, so a difference
+    means that the store mixes runs of different code under one ``version``
+    (or a file was altered), and no file can be preferred. Such a store is
+    refused with a :class:`SweepError` naming both files.
+    """
     index = {k: i for i, k in enumerate(g.keys)}
     n_rep = results.done.shape[1]
+    source = np.full(results.done.shape, -1, dtype=np.int64)  # which file gave each unit
+    paths: list[Any] = []
     for chunk in st.chunks():
         pidx = np.array([index.get(str(k), -1) for k in chunk.keys], dtype=np.int64)
         ridx = chunk.replicates.astype(np.int64)
-        sel = (pidx >= 0) & (ridx < n_rep)
-        sel[sel] &= ~results.done[pidx[sel], ridx[sel]]
-        if sel.any():
-            out = {n: a[sel] for n, a in chunk.outputs.items()}
-            results.add(pidx[sel], ridx[sel], out, f"units stored in {chunk.path}")
+        rows = np.flatnonzero((pidx >= 0) & (ridx < n_rep))
+        if not rows.size:
+            continue
+        p, r = pidx[rows], ridx[rows]
+        again = results.done[p, r]
+        where = f"units stored in {chunk.path}"
+        if again.any():
+            seen = (rows[again], p[again], r[again])
+            _check_agree(st, g, results, chunk, seen, source, paths, where)
+        new = rows[~again]
+        if new.size:
+            out = {n: a[new] for n, a in chunk.outputs.items()}
+            results.add(pidx[new], ridx[new], out, where)
+            source[pidx[new], ridx[new]] = len(paths)
+        paths.append(chunk.path)
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per unit (first axis): whether two stacks of values are equal, NaN equal to NaN."""
+    eq = a == b
+    if a.dtype.kind == "f" or b.dtype.kind == "f":
+        eq |= np.isnan(a.astype(float)) & np.isnan(b.astype(float))
+    return eq.reshape(len(eq), -1).all(axis=1)
+
+
+def _check_agree(st, g, results, chunk, seen, source, paths, where) -> None:
+    """Raise if units of ``chunk`` loaded before from other files differ from those files.
+
+    ``seen`` holds their rows in the chunk and their point and replicate indices.
+    """
+    rows, pidx, ridx = seen
+    if set(chunk.outputs) != set(results.data):
+        raise SweepError(
+            f"{where} has outputs {sorted(chunk.outputs)} but other units have "
+            f"{sorted(results.data)}; if the task changed, pass a new version= (or overwrite=True)"
+        )
+    for name, a in chunk.outputs.items():
+        stored = results.data[name][pidx, ridx]
+        if stored.shape[1:] != a.shape[1:]:
+            raise SweepError(
+                f"{where}: output {name!r} has shape {a.shape[1:]} but {stored.shape[1:]} "
+                "at other units; an output must have the same shape at every grid point"
+            )
+        bad = np.flatnonzero(~_same(stored, a[rows]))
+        if bad.size:
+            i = int(bad[0])
+            first = paths[source[pidx[i], ridx[i]]]
+            raise SweepError(
+                f"sweep store {st.root} is inconsistent: chunk files {first.name} and "
+                f"{chunk.path.name} (in {st.units}) hold different values of output {name!r} "
+                f"for {bad.size} unit(s), e.g. point {g.points[pidx[i]]}, replicate {ridx[i]}. "
+                "Results are deterministic, so the store mixes runs of different code under one "
+                "version (or a file was altered): remove the file(s) you do not trust (their "
+                "units are computed again), or pass overwrite=True to discard the store",
+                params=dict(g.points[pidx[i]]),
+                replicate=int(ridx[i]),
+                path=str(st.root),
+            )

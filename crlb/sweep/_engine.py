@@ -43,12 +43,23 @@ seed, the user's ``version`` string and the seeding scheme; a store of another
 study is refused (``overwrite=True`` discards it). Change ``version`` when the
 task's code changes in a way that changes results; give a long-lived task a
 stable name with :func:`~crlb.sweep.task` so that moving it keeps its stores.
+After a kill (even ``kill -9``) a run with the same store computes only the
+missing units, and the result is bit-identical to an uninterrupted run. An
+unreadable chunk file is set aside and its units computed again; two chunk
+files with different values for one unit are refused (:class:`SweepError`
+naming both); a store that cannot be written is read, and what is computed is
+returned but not saved (a :class:`SweepStoreWarning` says so). A store is
+trusted input: a chunk file forged with valid checksums is not detected.
 
 Parallelism. The task must be a top-level function of an importable module
 (it is pickled by reference for worker processes; Dask pickles functions
 defined in ``__main__`` by value but imports everything else on the workers,
 so the task's package must be installed there). ``workers=None`` uses every
-local core; ``workers=1`` runs in-process (for debugging); ``scheduler=`` runs
+usable local core; ``workers=1`` runs in-process (for debugging); no more
+processes start than units still to compute, nor more than
+:data:`~crlb.sweep.WORKERS_PER_CPU` per usable CPU (a larger request is
+reduced, with a :class:`~crlb.errors.SweepWorkersWarning`), and they exit when
+the process that started them dies, even by ``kill -9``. ``scheduler=`` runs
 on Dask (``pip install 'crlb[dask]'``). Worker processes use the BLAS threads
 numpy starts; for tasks dominated by large dense linear algebra set
 ``OMP_NUM_THREADS=1`` before starting Python (Dask's workers do so already).
@@ -75,13 +86,14 @@ import numpy as np
 
 from crlb._lib.progress import progress_bar
 from crlb._lib.validate import integer
-from crlb.errors import CrlbError, InvalidParameterError, SweepError
+from crlb.errors import CrlbError, InvalidParameterError, SweepError, SweepWorkersWarning
 
 from ._assemble import Results, dataset, load
 from ._executors import Dask, Params, Processes, Serial, Task, run_chunk, spawn_key
 from ._grid import Grid, make_grid
 from ._store import FORMAT, Store, SweepStoreWarning
 from ._task import check_parameters, task_name
+from ._workers import usable_cpus, worker_count
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -135,7 +147,10 @@ def run_sweep(
     store : path, optional
         Directory of resumable results (see the module docstring).
     workers : int, optional
-        Local worker processes; None: every core; 1: in-process.
+        Local worker processes; None: every usable core; 1: in-process. Never
+        more processes start than units (or chunks of ``chunk_size``) still to
+        compute, nor more than :data:`WORKERS_PER_CPU` (4) per usable CPU
+        (beyond that, with a :class:`~crlb.errors.SweepWorkersWarning`).
     scheduler : str or distributed.Client, optional
         Run on Dask: a scheduler address (``"tcp://host:port"``, connected
         and closed here) or a Client (left open). Excludes ``workers``.
@@ -166,11 +181,23 @@ def run_sweep(
     ------
     InvalidParameterError
         Bad grid (empty, not lists, unknown or reserved names, duplicate
-        points, unsupported values), bad arguments, or a store of another study.
+        points, unsupported values), bad arguments (``workers`` not an
+        integer >= 1, ...), a store of another study, or a store path that is
+        a file or cannot be created. All checked before any unit runs.
     SweepError
         The task raised or returned an invalid result (the message names the
         point, the replicate and the seed), or the backend failed. Completed
-        units are already in ``store``.
+        units are already in ``store``. Also when two chunk files of the
+        store hold different values for one unit (the message names them).
+
+    Warns
+    -----
+    SweepWorkersWarning
+        ``workers`` above :data:`~crlb.sweep.WORKERS_PER_CPU` per usable CPU
+        (fewer processes are started).
+    SweepStoreWarning
+        A chunk file is unreadable (its units are computed again), or the
+        store cannot be written (what is computed is returned, not saved).
     ImportError
         xarray (or, with ``scheduler``, distributed) is not installed.
 
@@ -206,12 +233,14 @@ def run_sweep(
     if st is not None:
         load(st, plan.grid, results)
     todo = np.argwhere(~results.done)  # (point, replicate) pairs, point-major
+    if st is not None and not st.writable and len(todo):
+        st.read_only_warning(len(todo), "is read-only", stacklevel=2)
     if len(todo):
         _compute(task, plan, todo, results, st, scheduler, quiet)
     if not results.done.all():  # pragma: no cover - a bug, not a user error
         raise CrlbError("internal error: run_sweep finished with missing units")
     ds = dataset(plan.grid, results, dict(dims or {}), plan.attrs)
-    if st is not None:
+    if st is not None and st.writable:
         _write_result(st, ds)
     return ds
 
@@ -281,19 +310,12 @@ def _plan(
         raise InvalidParameterError(
             "give workers= (local processes) or scheduler= (Dask), not both"
         )
-    n_workers = _default_workers() if workers is None else integer("workers", workers, minimum=1)
+    n_workers = usable_cpus() if workers is None else integer("workers", workers, minimum=1)
     fixed_chunk = None if chunk_size is None else integer("chunk_size", chunk_size, minimum=1)
     if not isinstance(version, str):
         raise InvalidParameterError(f"version must be a string, got {version!r}")
     crn = bool(common_random_numbers)
     return _Plan(task_name(task), g, n_rep, entropy, crn, version, n_workers, fixed_chunk)
-
-
-def _default_workers() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not on Linux
-        return max(1, os.cpu_count() or 1)
 
 
 def _compute(
@@ -314,7 +336,7 @@ def _compute(
                 f"task {plan.name} cannot be sent to worker processes ({exc}); define it at the "
                 "top level of an importable module, or pass workers=1"
             ) from exc
-    backend = _backend(plan, scheduler, len(todo))
+    backend = _backend(plan, scheduler, _processes(plan, scheduler, len(todo)))
     total, initial = results.done.size, int(results.done.sum())
     try:
         _Driver(task, plan, todo, results, st, backend).run(
@@ -331,16 +353,24 @@ def _compute(
         backend.close()
 
 
-def _backend(plan: _Plan, scheduler: Any, n_units: int) -> Serial:
+def _processes(plan: _Plan, scheduler: Any, n_units: int) -> int:
+    """Local worker processes for ``n_units`` units (:func:`~crlb.sweep._workers.worker_count`)."""
+    if scheduler is not None:
+        return 0
+    n, why = worker_count(plan.workers, math.ceil(n_units / (plan.chunk_size or 1)))
+    if why is not None:
+        warnings.warn(f"run_sweep: {why}", SweepWorkersWarning, stacklevel=4)
+    return n
+
+
+def _backend(plan: _Plan, scheduler: Any, processes: int) -> Serial:
     if scheduler is not None:
         try:
             return Dask(scheduler)
         except OSError as exc:
             msg = f"cannot connect to the Dask scheduler at {scheduler!r}: {exc}"
             raise SweepError(msg) from exc
-    if plan.workers > 1 and n_units > (plan.chunk_size or 1):
-        return Processes(plan.workers)
-    return Serial()
+    return Processes(processes) if processes > 1 else Serial()
 
 
 def _write_result(st: Store, ds: xr.Dataset) -> None:
@@ -349,8 +379,8 @@ def _write_result(st: Store, ds: xr.Dataset) -> None:
     except Exception as exc:  # the units are stored and the dataset is here: do not lose it
         warnings.warn(
             f"sweep store: could not write {st.root / 'result.nc'} "
-            f"({type(exc).__name__}: {exc}); the units are in the store and run_sweep "
-            "returns the dataset (save it with a netCDF engine that supports its dtypes)",
+            f"({type(exc).__name__}: {exc}); every unit is saved in the store's units/ and "
+            "run_sweep returns the dataset",
             SweepStoreWarning,
             stacklevel=3,
         )
@@ -374,6 +404,7 @@ class _Driver:
         self.task, self.plan, self.todo = task, plan, todo
         self.results, self.st, self.backend = results, st, backend
         self.pos = 0  # units of todo submitted so far
+        self.saved = 0  # units of todo written to the store
         self.per_unit: float | None = None  # seconds per unit, measured on the workers
         self.bar: Any = None
 
@@ -414,8 +445,7 @@ class _Driver:
         if n_done:
             part = chunk[:n_done]
             self.results.add(part[:, 0], part[:, 1], outputs, f"point {g.points[part[0][0]]}")
-            if self.st is not None:
-                self.st.write_chunk([g.keys[p] for p in part[:, 0]], part[:, 1].tolist(), outputs)
+            self.save(part, outputs)
             rate = seconds / n_done
             self.per_unit = rate if self.per_unit is None else 0.5 * (self.per_unit + rate)
             if self.bar is not None:
@@ -424,6 +454,19 @@ class _Driver:
             return None
         p, r = (int(x) for x in chunk[failure[0]])
         return _task_error(failure, self.plan, g.points[p], g.keys[p], r, self.st)
+
+    def save(self, part: np.ndarray, outputs: dict[str, np.ndarray]) -> None:
+        """Write the completed units ``part`` to the store, if it can still be written."""
+        st, keys = self.st, self.plan.grid.keys
+        if st is None or not st.writable:
+            return
+        try:
+            st.write_chunk([keys[p] for p in part[:, 0]], part[:, 1].tolist(), outputs)
+        except OSError as exc:  # the disk filled up, the directory became read-only...
+            why = f"cannot be written any more ({type(exc).__name__}: {exc.strerror or exc})"
+            st.read_only_warning(len(self.todo) - self.saved, why, stacklevel=6)
+            return
+        self.saved += len(part)
 
     def run(self, make_bar: Callable[[], Any]) -> None:
         pending: dict[Any, np.ndarray] = {}

@@ -6,7 +6,8 @@ returns and stacks it; a failing unit stops the chunk and is returned (not
 raised) with the units completed before it, so that the driver can store them.
 The backends submit chunks and report completed futures: :class:`Serial`
 (in-process, one chunk at a time), :class:`Processes` (a local
-``ProcessPoolExecutor`` with the platform's start method) and :class:`Dask` (a
+``ProcessPoolExecutor`` with the platform's start method, whose workers end
+with their parent) and :class:`Dask` (a
 ``distributed.Client``). Each declares ``slots`` (parallel workers), ``window``
 (chunks kept in flight) and ``portable`` (results cross a process boundary).
 """
@@ -15,6 +16,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import hashlib
+import os
 import pickle
 import time
 import traceback
@@ -24,6 +26,8 @@ from typing import Any
 import numpy as np
 
 from crlb.errors import InvalidParameterError
+
+from ._workers import watch_parent
 
 Params = dict[str, Any]
 Task = Callable[[Params, np.random.Generator], Mapping[str, Any]]
@@ -130,12 +134,18 @@ class Serial:
 
 
 class Processes(Serial):
-    """A local ProcessPoolExecutor (the platform's default start method)."""
+    """A local ProcessPoolExecutor (the platform's default start method).
+
+    Its workers end when this process dies, even by SIGKILL
+    (:func:`~crlb.sweep._workers.watch_parent`).
+    """
 
     portable = True
 
     def __init__(self, workers: int) -> None:
-        self.pool = cf.ProcessPoolExecutor(max_workers=workers)
+        self.pool = cf.ProcessPoolExecutor(
+            max_workers=workers, initializer=watch_parent, initargs=(os.getpid(),)
+        )
         self.slots = workers
         self.window = 2 * workers
 

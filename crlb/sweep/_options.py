@@ -8,7 +8,13 @@ A study's script or CLI command adds the execution options of
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
+
+from crlb._lib.validate import integer
+
+from ._store import check_store_path
+from ._workers import worker_count
 
 __all__ = ["add_sweep_arguments", "sweep_options"]
 
@@ -67,9 +73,31 @@ def add_sweep_arguments(parser: argparse.ArgumentParser, *, seed: int = 0) -> No
 
 
 def sweep_options(args: argparse.Namespace, *, quiet: bool = False) -> dict[str, Any]:
-    """Keywords for :func:`run_sweep` from options added by :func:`add_sweep_arguments`."""
+    """Keywords for :func:`run_sweep` from options added by :func:`add_sweep_arguments`.
+
+    Checks them before any work starts: ``--workers`` must be at least 1 (a
+    request above :data:`~crlb.sweep.WORKERS_PER_CPU` per usable CPU is
+    reduced to that, with a note on stderr), ``--chunk-size`` at least 1, and
+    ``--store`` must be a directory that exists or can be created.
+
+    Raises
+    ------
+    InvalidParameterError
+        A bad option (the message names it).
+    """
+    workers = args.workers
+    if workers is not None:
+        workers = integer("--workers", workers, minimum=1)
+        n, why = worker_count(workers, units=workers)
+        if why is not None:
+            print(f"note: --{why.replace('=', ' ', 1)}", file=sys.stderr)
+        workers = n
+    if args.chunk_size is not None:
+        integer("--chunk-size", args.chunk_size, minimum=1)
+    if args.store is not None:
+        check_store_path(args.store, param="--store")
     return {
-        "workers": args.workers,
+        "workers": workers,
         "scheduler": args.scheduler,
         "store": args.store,
         "overwrite": args.overwrite_store,

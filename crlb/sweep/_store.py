@@ -17,8 +17,21 @@ Every file is written to a temporary file in the same directory, flushed,
 atomic on POSIX and Windows: a kill at any moment leaves either the complete
 file or none. A chunk file that cannot be read back, or whose content does not
 fit the study (a truncated zip, a bad CRC, a missing member, ragged lengths, a
-foreign fingerprint), is renamed to ``*.corrupt`` with a
-:class:`SweepStoreWarning`, and its units are computed again.
+foreign fingerprint, a unit twice), is renamed to ``*.corrupt`` with a
+:class:`SweepStoreWarning`, and its units are computed again. Two chunk files
+that hold different values for the same unit make the store inconsistent:
+:func:`crlb.sweep.run_sweep` refuses it with a :class:`~crlb.errors.SweepError`
+naming both files (see :mod:`crlb.sweep._assemble`).
+
+A store that cannot be written (a read-only directory or file system) is
+still read: the units it holds are used, the others are computed and
+returned but not saved, with one :class:`SweepStoreWarning` that says so. A
+write that fails during a run (the disk is full) does the same from then on.
+
+A store is trusted input. The checks above catch accidents (a kill, a
+truncated copy, a file of another study, a task changed without a new
+``version``); a chunk file forged to hold wrong values with valid checksums
+and the study's fingerprint is not detected.
 """
 
 from __future__ import annotations
@@ -36,9 +49,10 @@ from typing import Any
 
 import numpy as np
 
+from crlb._lib.outputs import output_directory, writable_directory
 from crlb.errors import InvalidParameterError, SweepStoreWarning
 
-__all__ = ["FORMAT", "Chunk", "Store", "SweepStoreWarning", "canonical_json"]
+__all__ = ["FORMAT", "Chunk", "Store", "SweepStoreWarning", "canonical_json", "check_store_path"]
 
 FORMAT = "crlb.sweep/1"
 """Version of the seeding scheme and of the store layout; part of every fingerprint."""
@@ -97,6 +111,31 @@ def atomic_write(path: Path, write: Callable[[str], None]) -> None:
     _fsync_dir(path.parent)
 
 
+def check_store_path(root: str | os.PathLike[str], *, param: str = "store") -> Path:
+    """Check, before any work, that ``root`` can be a store: an existing directory (which
+    may be read-only: it is then only read) or a directory that can be created.
+
+    Raises
+    ------
+    InvalidParameterError
+        ``root`` is a file, or it does not exist and cannot be created (the
+        message names ``param`` and the path).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.NamedTemporaryFile() as f:
+    ...     check_store_path(Path(f.name) / "store", param="--store")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: --store .../store: the directory cannot be created: ...
+    """
+    p = Path(root)
+    if p.is_dir():
+        return p
+    return output_directory(p, param=param)
+
+
 class Store:
     """A sweep store directory bound to one study.
 
@@ -111,11 +150,18 @@ class Store:
     overwrite : bool
         Discard the stored results of whatever study the directory holds.
 
+    Attributes
+    ----------
+    writable : bool
+        Whether completed chunks are saved. False for a store that cannot be
+        written (it is only read), or after a write failed.
+
     Raises
     ------
     InvalidParameterError
         If the directory holds another study (and ``overwrite`` is false), is
-        not a store, or is a file.
+        not a store, is a file, or cannot be created; or is a new or empty
+        directory that cannot be written.
     """
 
     def __init__(self, root: str | os.PathLike[str], study: Mapping[str, Any], *, overwrite: bool):
@@ -124,22 +170,61 @@ class Store:
         self.fingerprint = hashlib.sha256(canonical_json(self.study).encode()).hexdigest()
         self.units = self.root / _UNITS
         if self.root.exists() and not self.root.is_dir():
-            raise InvalidParameterError(f"store={str(self.root)!r} is a file, not a directory")
+            raise InvalidParameterError(
+                f"store={str(self.root)!r} is a file, not a directory",
+                param="store",
+                path=str(self.root),
+            )
+        check_store_path(self.root)
         study_file = self.root / _STUDY
         if study_file.exists():
             if overwrite:
-                self._clear()
+                try:
+                    self._clear()
+                except OSError as exc:
+                    raise InvalidParameterError(
+                        f"store={str(self.root)!r}: cannot discard the stored results "
+                        f"({exc.strerror or exc})",
+                        param="store",
+                        path=str(self.root),
+                    ) from exc
             else:
                 self._check(study_file)
         elif self.root.exists() and any(self.root.iterdir()):
             raise InvalidParameterError(
                 f"store={str(self.root)!r} is a non-empty directory that is not a sweep store "
-                f"(it has no {_STUDY}); give a new or empty directory"
+                f"(it has no {_STUDY}); give a new or empty directory",
+                param="store",
+                path=str(self.root),
             )
-        self.units.mkdir(parents=True, exist_ok=True)
-        if not study_file.exists():
-            text = json.dumps({**self.study, "fingerprint": self.fingerprint}, indent=1)
-            atomic_write(study_file, lambda tmp: Path(tmp).write_text(text))
+        self.writable = self._prepare(study_file)
+
+    def _prepare(self, study_file: Path) -> bool:
+        """Make ``units/`` and ``study.json`` if missing; whether the store can be written."""
+        try:
+            self.units.mkdir(parents=True, exist_ok=True)
+            if not study_file.exists():
+                text = json.dumps({**self.study, "fingerprint": self.fingerprint}, indent=1)
+                atomic_write(study_file, lambda tmp: Path(tmp).write_text(text))
+        except OSError as exc:
+            if not study_file.exists():  # nothing to read, and nothing can be saved
+                raise InvalidParameterError(
+                    f"store={str(self.root)!r} cannot be written ({exc.strerror or exc})",
+                    param="store",
+                    path=str(self.root),
+                ) from exc
+            return False
+        return writable_directory(self.units)
+
+    def read_only_warning(self, n_units: int, why: str, *, stacklevel: int) -> None:
+        """Warn that ``n_units`` units are computed but not saved, and stop saving."""
+        self.writable = False
+        warnings.warn(
+            f"sweep store: the store at {self.root} {why}: the units it holds are used; the "
+            f"{n_units} unit(s) not saved yet are computed and returned but not saved",
+            SweepStoreWarning,
+            stacklevel=stacklevel + 1,
+        )
 
     def _check(self, study_file: Path) -> None:
         try:
@@ -182,11 +267,14 @@ class Store:
                 chunk = self._read(path)
             except Exception as exc:  # any failure to read a file means: compute it again
                 bad = path.with_name(path.name + ".corrupt")
-                with contextlib.suppress(OSError):
+                moved = f"moved to {bad.name}"
+                try:
                     os.replace(path, bad)
+                except OSError:  # a read-only store: leave it, skip it
+                    moved = "left in place (the store is read-only)"
                 warnings.warn(
                     f"sweep store: chunk file {path} is unreadable or foreign ({exc}); "
-                    f"moved to {bad.name}, its units are computed again",
+                    f"{moved}, its units are computed again",
                     SweepStoreWarning,
                     stacklevel=3,
                 )
@@ -208,6 +296,8 @@ class Store:
             raise ValueError("replicates is not an integer array as long as keys")
         if len(keys) == 0 or (reps < 0).any():
             raise ValueError("no units or a negative replicate")
+        if len({(str(k), int(r)) for k, r in zip(keys, reps)}) != len(keys):
+            raise ValueError("a unit appears twice")
         outputs = {n[len(_OUT) :]: a for n, a in members.items() if n.startswith(_OUT)}
         if not outputs:
             raise ValueError("no outputs")

@@ -66,6 +66,16 @@ def slow_task(params: dict, rng: np.random.Generator) -> dict:
     return {"z": rng.standard_normal(), "v": rng.standard_normal(2)}
 
 
+def pid_task(params: dict, rng: np.random.Generator) -> dict:
+    """As :func:`slow_task`, logging the worker's process id instead of the params."""
+    path = os.environ.get("CRLB_SWEEP_TEST_LOG")
+    if path:
+        with open(path, "a") as f:
+            f.write(json.dumps({"pid": os.getpid()}) + "\n")
+    time.sleep(0.05)
+    return {"z": rng.standard_normal()}
+
+
 def raising_task(params: dict, rng: np.random.Generator) -> dict:
     """Raises at a == 2, else returns one draw."""
     z = rng.standard_normal()
