@@ -12,9 +12,12 @@ these results are in :mod:`crlb.plotting` (:func:`crlb.plotting.plot_design`,
 module              holds
 ==================  ============================================================
 ``_problem``        :class:`DesignProblem`, :func:`parse_statistic`
+``_budget``         :class:`EvaluationBudget`, :func:`exact_limit`: the largest M
+                    that can be evaluated, by a cost model of the problem size
 ``_statistics``     per-deployment statistics and Wilson intervals
 ``_curves``         :class:`DesignCurve`: the statistic against M
 ``_search``         :func:`search_many`, :func:`smallest_meeting`
+``_feasibility``    why a design is (in)feasible, in words
 ``_result``         :class:`DesignResult` and its JSON and text reports
 ``_design``         :func:`design_task`, :func:`law_curve`, :func:`exact_curve`,
                     :func:`design`
@@ -22,6 +25,7 @@ module              holds
 ==================  ============================================================
 """
 
+from ._budget import EvaluationBudget, check_law, deployment_cost, exact_limit
 from ._curves import DesignCurve
 from ._design import design, design_task, exact_curve, law_curve
 from ._placement import (
@@ -43,14 +47,18 @@ __all__ = [
     "DesignCurve",
     "DesignProblem",
     "DesignResult",
+    "EvaluationBudget",
     "Placement",
     "bound_at",
     "bound_map",
+    "check_law",
+    "deployment_cost",
     "deployment_graph",
     "deployment_statistic",
     "design",
     "design_task",
     "exact_curve",
+    "exact_limit",
     "greedy_placement",
     "law_curve",
     "min_replicates",

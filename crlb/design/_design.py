@@ -36,8 +36,8 @@ in :func:`search_many`.
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -46,10 +46,11 @@ from numpy.typing import ArrayLike, NDArray
 from crlb._lib.validate import integer
 from crlb.bounds import position_bounds
 from crlb.errors import InvalidParameterError
-from crlb.information import los_nlos_information
 from crlb.sweep import task as sweep_task
 
+from ._budget import EvaluationBudget, check_law, deployment_cost, evaluation_cost, exact_limit
 from ._curves import DesignCurve, _Rows
+from ._feasibility import ExactSearch, bracket, feasibility
 from ._problem import DesignProblem
 from ._result import DesignResult
 from ._search import search_many
@@ -162,12 +163,19 @@ class _Law:
     blocks of ``(F_G + rho M/2 I)^{-1}``, whose trace is Theorem 2's sum.
     """
 
-    def __init__(self, problem: DesignProblem, n_base: int, seed: int) -> None:
+    def __init__(
+        self,
+        problem: DesignProblem,
+        n_base: int,
+        seed: int,
+        budget: EvaluationBudget | None = None,
+    ) -> None:
         from crlb.sweep import unit_seed
 
+        n_base = 1 if problem.agent_positions else n_base
+        check_law(problem, n_base, _budget(budget))  # before any dense matrix is allocated
         self.rho, self.rho_how = problem.rho_value()
         params = {**_task_points(problem), "n_anchors": 0}
-        n_base = 1 if problem.agent_positions else n_base
         N = problem.n_agents
         self.F, self.lam, self.W = [], [], []
         for r in range(n_base):
@@ -199,17 +207,47 @@ class _Law:
 
 
 class _Exact:
-    """Exact per-agent bounds on random deployments at each M, cached, via crlb.sweep."""
+    """Exact per-agent bounds on random deployments at each M, cached, via crlb.sweep.
 
-    def __init__(self, problem: DesignProblem, replicates: int, seed: int, sweep_kw: dict) -> None:
+    :meth:`prefetch` keeps the estimated cost of every M evaluated
+    (:func:`crlb.design.deployment_cost`) within the budget's ``total_seconds``.
+    """
+
+    def __init__(
+        self,
+        problem: DesignProblem,
+        replicates: int,
+        seed: int,
+        sweep_kw: dict,
+        budget: EvaluationBudget | None = None,
+    ) -> None:
         self.problem, self.replicates, self.seed, self.kw = problem, replicates, seed, sweep_kw
+        self.budget = _budget(budget)
         self.cache: dict[int, NDArray[np.float64]] = {}
+        self.spent = 0.0  # estimated seconds of one core of every M evaluated
+        self.exhausted = False  # a round was refused: it would have passed total_seconds
+
+    def cost(self, ms: Sequence[int]) -> float:
+        """Estimated seconds of one core to evaluate the M of ``ms`` not evaluated yet."""
+        new = {int(m) for m in ms} - set(self.cache)
+        return sum(self.replicates * deployment_cost(self.problem, m)[0] for m in new)
+
+    def prefetch(self, ms: Sequence[int]) -> bool:
+        """Evaluate ``ms`` in one sweep unless that takes the search past its total budget
+        (the first round always runs); whether it ran."""
+        cost = self.cost(ms)
+        if self.spent > 0 and self.spent + cost > self.budget.total_seconds:
+            self.exhausted = True
+            return False
+        self.mse(ms)
+        return True
 
     def mse(self, ms: Sequence[int]) -> dict[int, NDArray[np.float64]]:
         from crlb.sweep import run_sweep
 
         todo = sorted({int(m) for m in ms} - set(self.cache))
         if todo:
+            self.spent += self.cost(todo)
             base = _task_points(self.problem)
             ds = run_sweep(
                 design_task,
@@ -228,7 +266,12 @@ class _Exact:
 
 
 def law_curve(
-    problem: DesignProblem, m: ArrayLike, *, n_base: int = 16, seed: int = 0
+    problem: DesignProblem,
+    m: ArrayLike,
+    *,
+    n_base: int = 16,
+    seed: int = 0,
+    budget: EvaluationBudget | None = None,
 ) -> DesignCurve:
     """The scaling law's design statistic at g = 1 for each M in ``m``.
 
@@ -245,6 +288,9 @@ def law_curve(
         Base agent deployments.
     seed : int
         Root seed (the same deployments as :func:`exact_curve`'s).
+    budget : EvaluationBudget, optional
+        What the base deployments' eigendecompositions may cost (default
+        :class:`EvaluationBudget`).
 
     Returns
     -------
@@ -254,7 +300,8 @@ def law_curve(
     Raises
     ------
     InvalidParameterError
-        ``n_base`` below 1.
+        ``n_base`` below 1, or a problem too large for ``budget``
+        (:func:`crlb.design.check_law`).
 
     Examples
     --------
@@ -263,7 +310,7 @@ def law_curve(
     >>> c.m.tolist(), bool((c.value[1:] <= c.value[:-1]).all())  # falls with M
     ([1, 10, 100], True)
     """
-    law = _Law(problem, integer("n_base", n_base, minimum=1), seed)
+    law = _Law(problem, integer("n_base", n_base, minimum=1), seed, _budget(budget))
     rows = _Rows(problem, law.mse)
     for k in np.atleast_1d(m):
         rows(int(k))
@@ -276,6 +323,7 @@ def exact_curve(
     *,
     replicates: int = 200,
     seed: int = 0,
+    budget: EvaluationBudget | None = None,
     **sweep_kw: Any,
 ) -> DesignCurve:
     """Exact design statistic at g = 1 for each M in ``m``, from random deployments.
@@ -290,6 +338,8 @@ def exact_curve(
         M + 1 is deployment ``r`` at M plus one anchor).
     seed : int
         Root seed.
+    budget : EvaluationBudget, optional
+        What one evaluated M may cost (default :class:`EvaluationBudget`).
     **sweep_kw
         Passed to :func:`crlb.sweep.run_sweep` (``workers``, ``store``,
         ``scheduler``, ``quiet`` (default True), ...).
@@ -302,7 +352,8 @@ def exact_curve(
     ------
     InvalidParameterError
         Too few replicates to certify the problem's reliability
-        (:func:`min_replicates`).
+        (:func:`min_replicates`), or an M whose evaluation does not fit
+        ``budget`` (checked before any is evaluated).
 
     Examples
     --------
@@ -312,8 +363,10 @@ def exact_curve(
     (35, True)
     """
     sweep_kw.setdefault("quiet", True)
-    ex = _Exact(problem, _check_replicates(problem, replicates), seed, sweep_kw)
-    ms = [int(k) for k in np.atleast_1d(m)]
+    n_rep, budget = _check_replicates(problem, replicates), _budget(budget)
+    ms = [integer("m", k, minimum=0) for k in np.atleast_1d(m).tolist()]
+    _check_evaluable("m", ms, exact_limit(problem, n_rep, budget), problem, n_rep, budget)
+    ex = _Exact(problem, n_rep, seed, sweep_kw)
     mse = ex.mse(ms)
     rows = _Rows(problem, mse.__getitem__)
     for k in ms:
@@ -334,6 +387,7 @@ def design(
     n_base: int = 16,
     seed: int = 0,
     extra_m: Sequence[int] = (),
+    budget: EvaluationBudget | None = None,
     **sweep_kw: Any,
 ) -> DesignResult:
     """Answer the design question: the smallest number of new anchors meeting the target.
@@ -353,6 +407,12 @@ def design(
         Root seed of the sweep and of the law's base deployments.
     extra_m : sequence of int
         More M values to evaluate exactly (for curves and contour plots).
+    budget : EvaluationBudget, optional
+        What one evaluated M may cost by the cost model of
+        :mod:`crlb.design._budget` (default: 20 s of one core for the
+        ``replicates`` deployments, 1 GiB per deployment). The exact search
+        stops at the largest M that fits; the law searches up to
+        ``max_anchors``.
     **sweep_kw
         Passed to :func:`crlb.sweep.run_sweep`: ``workers``, ``store``,
         ``scheduler``, ``chunk_size``, ``quiet`` (default True).
@@ -361,12 +421,16 @@ def design(
     -------
     DesignResult
         Infeasibility is an answer (``feasible=False`` and a ``reason``), not
-        an exception.
+        an exception; also "infeasible within what can be evaluated" when the
+        target is not met up to the largest M the budget allows
+        (``settings["exact_max_anchors"]``, below ``max_anchors``).
 
     Raises
     ------
     InvalidParameterError
-        Bad arguments, or too few replicates to certify the reliability.
+        Bad arguments, too few replicates to certify the reliability, an
+        ``extra_m`` beyond what the budget can evaluate, or a problem whose
+        law alone does not fit the budget (:func:`check_law`).
 
     Notes
     -----
@@ -384,7 +448,11 @@ def design(
     estimate and both Wilson limits, are monotone in M: the galloping search
     from the law's answer followed by bisection finds the exact smallest M
     for each; the searches of every alpha and level run in lockstep
-    (:func:`search_many`), one sweep per round. Every ``alpha`` reuses the
+    (:func:`search_many`), one sweep per round. The search covers M up to
+    the smaller of ``max_anchors`` and the largest M whose evaluation fits
+    ``budget`` (:func:`crlb.design._budget.exact_limit`, a formula of the
+    problem's size computed before anything runs): nothing is allocated in
+    proportion to ``max_anchors``. Every ``alpha`` reuses the
     same bounds (separation principle: the target at ``alpha`` is
     ``target * sqrt(g(alpha))`` at g = 1).
 
@@ -402,6 +470,7 @@ def design(
     run_exact = _run_exact(method)
     seed = integer("seed", seed, minimum=0)
     n_base = integer("n_base", n_base, minimum=1)
+    budget = _budget(budget)
     p = problem
     if run_exact:
         replicates = _check_replicates(p, replicates)
@@ -409,22 +478,31 @@ def design(
     sweep_kw.setdefault("quiet", True)
     gs = p.g()
     targets = p.target * np.sqrt(gs)  # the target at g = 1, per alpha
-    lo_m, hi = (0 if p.anchors else 1), p.max_anchors
+    lo_m = 0 if p.anchors else 1
+    search = None
+    if run_exact:  # checked before any work: the largest M the exact route may evaluate
+        search = ExactSearch(lo_m, exact_limit(p, replicates, budget), replicates, budget)
+        _check_evaluable("extra_m", extra, search.top, p, replicates, budget)
 
-    law = _Law(p, n_base, seed)
+    law = _Law(p, n_base, seed, budget)
     law_rows = _Rows(p, law.mse)
     starts = [max(lo_m, 1)] * len(targets)
-    law_ans = search_many([_meets(law_rows, tg, "value") for tg in targets], starts, lo_m, hi)
+    law_ans = search_many(
+        [_meets(law_rows, tg, "value") for tg in targets], starts, lo_m, p.max_anchors
+    )
     none = (None,) * len(gs)
     exact_rows, (ex_ans, ex_point, ex_lower) = None, (none, none, none)
-    if run_exact:
-        ex = _Exact(p, replicates, seed, sweep_kw)
-        exact_rows, (ex_ans, ex_point, ex_lower) = _exact_answers(
-            p, ex, targets, law_ans, extra, lo_m, hi
-        )
+    if search is not None:
+        ex = _Exact(p, replicates, seed, sweep_kw, budget)
+        exact_rows = _Rows(p, lambda m: ex.mse([m])[m])
+        if search.top >= lo_m:
+            ex_ans, ex_point, ex_lower = _exact_answers(
+                exact_rows, ex, targets, law_ans, extra, lo_m, search.top
+            )
+        search = replace(search, spent=ex.spent, cut=ex.exhausted)
     _extend_law_curve(p, law_rows, [*law_ans, *ex_ans], exact_rows, lo_m)
-    feasible, reason, per_ok, alpha_min = _feasibility(
-        p, gs, ex_ans if run_exact else law_ans, law_rows, exact_rows
+    feasible, reason, per_ok, alpha_min = feasibility(
+        p, gs, ex_ans if run_exact else law_ans, law_rows, exact_rows, search
     )
     settings = {
         "method": method,
@@ -433,6 +511,7 @@ def design(
         "seed": seed,
         "reliability": p.reliability,
         "confidence": p.confidence,
+        **_budget_settings(budget, search, exact_rows),
     }
     return DesignResult(
         problem=p,
@@ -454,6 +533,27 @@ def design(
     )
 
 
+def _budget_settings(budget: EvaluationBudget, search: ExactSearch | None, rows) -> dict:
+    """The budget and what the exact search spent of it, for the result's settings."""
+    out = {
+        "budget_seconds": budget.seconds,
+        "budget_total_seconds": budget.total_seconds,
+        "budget_memory_bytes": budget.memory,
+        "exact_max_anchors": None,
+        "exact_evaluated": None,
+        "exact_estimated_seconds": None,
+        "exact_search_complete": None,
+    }
+    if search is not None:
+        out.update(
+            exact_max_anchors=max(search.top, search.lo - 1),
+            exact_evaluated=len(rows.rows),
+            exact_estimated_seconds=search.spent,
+            exact_search_complete=not search.cut,
+        )
+    return out
+
+
 def _run_exact(method: str) -> bool:
     if method not in ("both", "law"):
         raise InvalidParameterError(f"method must be 'both' or 'law', got {method!r}")
@@ -466,26 +566,62 @@ def _meets(rows: _Rows, target: float, level: str) -> Callable[[int], bool]:
 
 
 def _exact_answers(
-    p: DesignProblem,
+    rows: _Rows,
     ex: _Exact,
     targets: NDArray[np.float64],
     law_ans: Sequence[int | None],
     extra: Sequence[int],
     lo: int,
     hi: int,
-) -> tuple[_Rows, tuple[list, list, list]]:
-    """The exact rows and, per alpha, the smallest M whose upper limit, point estimate and
-    lower limit meet the target: searches started from the law's answers, in lockstep."""
-    rows = _Rows(p, lambda m: ex.mse([m])[m])
+) -> tuple[list, list, list]:
+    """Per alpha, the smallest M in ``[lo, hi]`` whose upper limit, point estimate and lower
+    limit meet the target (filling ``rows``): searches started from the law's answers, in
+    lockstep. A search cut short by the total budget answers the smallest M evaluated that
+    meets the target (None if none does): valid, but perhaps not the smallest."""
     if extra:
         ex.mse(extra)  # one sweep for all of them
         for m in extra:
             rows(m)
     levels = ("upper", "value", "lower")
     preds = [_meets(rows, tg, level) for tg in targets for level in levels]
-    starts = [hi if lm is None else lm for lm in law_ans for _ in levels]
-    found = search_many(preds, starts, lo, hi, prefetch=ex.mse)
-    return rows, (found[0::3], found[1::3], found[2::3])
+    starts = [hi if lm is None else min(lm, hi) for lm in law_ans for _ in levels]
+    found = search_many(preds, starts, lo, hi, prefetch=ex.prefetch)
+    if ex.exhausted:
+        found = [
+            m if m is not None else bracket(rows, tg, level)[1]
+            for m, (tg, level) in zip(found, [(t, lv) for t in targets for lv in levels])
+        ]
+    return found[0::3], found[1::3], found[2::3]
+
+
+def _budget(budget: EvaluationBudget | None) -> EvaluationBudget:
+    if budget is None:
+        return EvaluationBudget()
+    if not isinstance(budget, EvaluationBudget):
+        raise InvalidParameterError(
+            f"budget must be a crlb.design.EvaluationBudget, got {budget!r}", param="budget"
+        )
+    return budget
+
+
+def _check_evaluable(
+    name: str,
+    ms: Sequence[int],
+    top: int,
+    p: DesignProblem,
+    replicates: int,
+    budget: EvaluationBudget,
+) -> None:
+    """Refuse M values that the exact route cannot evaluate within ``budget``."""
+    beyond = [m for m in ms if m > top]
+    if beyond:
+        m = max(beyond)
+        raise InvalidParameterError(
+            f"{name}: M = {m} cannot be evaluated exactly within the budget "
+            f"({budget.describe()}): it needs {evaluation_cost(p, replicates, m)}; "
+            + (f"the largest M that fits is {top}" if top >= 0 else "no M fits"),
+            param=name,
+        )
 
 
 def _extend_law_curve(
@@ -503,84 +639,3 @@ def _extend_law_curve(
     grid = np.r_[np.arange(lo, min(top, 60) + 1), np.geomspace(max(lo, 1), top, 60).round()]
     for m in (*np.unique(grid).astype(int), *evaluated):
         law_rows(int(m))
-
-
-def _feasibility(
-    p: DesignProblem,
-    gs: NDArray[np.float64],
-    answer: Sequence[int | None],
-    law_rows: _Rows,
-    exact_rows: _Rows | None,
-) -> tuple[bool, str, tuple[bool, ...], float | None]:
-    """``(feasible, reason, per_alpha_feasible, alpha_min)`` from the answers per alpha."""
-    run_exact = exact_rows is not None
-    per_ok = tuple(m is not None for m in answer)
-    top_row = (exact_rows if run_exact else law_rows).rows.get(p.max_anchors)
-    reasons = [
-        _why_not(p, a, gs[i], law_rows(p.max_anchors), top_row if run_exact else None)
-        for i, a in enumerate(p.alphas)
-        if not per_ok[i]
-    ]
-    level = "upper" if run_exact else "value"
-    alpha_min = None
-    if top_row is not None and math.isfinite(top_row[level]):
-        alpha_min = _alpha_min(p, (top_row[level] / p.target) ** 2)
-    feasible = all(per_ok)
-    if feasible:
-        return feasible, "The target is met within the budget at every alpha.", per_ok, alpha_min
-    reason = " ".join(reasons)
-    if alpha_min is not None:
-        reason += f" With {p.max_anchors} anchors the target needs alpha >= {alpha_min:.3g}."
-    elif top_row is not None:
-        reason += f" No alpha in [0, 1] meets the target with {p.max_anchors} anchors."
-    return feasible, reason, per_ok, alpha_min
-
-
-def _alpha_min(problem: DesignProblem, needed_g: float) -> float | None:
-    """Smallest alpha in [0, 1] with g(alpha) >= needed_g (None if no alpha reaches it)."""
-    from scipy.optimize import brentq
-
-    grid = np.linspace(0.0, 1.0, 401)
-    gv = np.atleast_1d(los_nlos_information(grid, problem.los, problem.nlos))
-    ok = gv >= needed_g
-    if not ok.any():
-        return None
-    j = int(np.argmax(ok))
-    if j == 0:
-        return 0.0
-
-    def f(a: float) -> float:
-        return float(los_nlos_information(a, problem.los, problem.nlos)) - needed_g
-
-    return float(brentq(f, grid[j - 1], grid[j], xtol=1e-12))
-
-
-def _why_not(p: DesignProblem, alpha: float, g: float, law_row: dict, exact_row) -> str:
-    """A sentence saying why alpha cannot meet the target within the budget."""
-    s = 1.0 / math.sqrt(g)
-    name = p.describe_statistic()
-    M = p.max_anchors
-    if exact_row is None:
-        return (
-            f"alpha = {alpha:g}: even {M} anchors give a law {name} of "
-            f"{law_row['value'] * s:.3g} m > {p.target:g} m."
-        )
-    if exact_row["finite_lower"] < p.reliability:
-        rho, _ = p.rho_value()
-        neighbours = rho * (p.n_agents - 1 + M + len(p.anchors or ()))
-        return (
-            f"alpha = {alpha:g}: even with {M} anchors the {name} is finite (enough agents "
-            f"localizable) in only {100 * exact_row['finite']:.1f}% of deployments (each agent "
-            f"has on average {neighbours:.2g} nodes within R = {p.radius:g} m): the radius is "
-            "too small, or the budget too low, for the agents to link."
-        )
-    if exact_row["value"] * s <= p.target:
-        return (
-            f"alpha = {alpha:g}: at M = {M} the {name} is {exact_row['value'] * s:.3g} m "
-            f"[{exact_row['lower'] * s:.3g}, {exact_row['upper'] * s:.3g}]: the target is inside "
-            "the confidence interval, so more replicates may decide."
-        )
-    return (
-        f"alpha = {alpha:g}: even {M} anchors give an exact {name} of "
-        f"{exact_row['value'] * s:.3g} m > {p.target:g} m (law: {law_row['value'] * s:.3g} m)."
-    )

@@ -47,7 +47,15 @@ class DesignResult:
         exact upper limit when run, else the law); None when no alpha does or
         M = ``max_anchors`` was not evaluated (every alpha feasible below it).
     settings : dict
-        Method, replicates, base deployments, seed.
+        Method, replicates, base deployments, seed; the evaluation budget
+        (``budget_seconds``, ``budget_total_seconds``, ``budget_memory_bytes``)
+        and what the exact search made of it: ``exact_max_anchors`` (the
+        largest M it could evaluate, below ``max_anchors`` when the budget
+        bound it), ``exact_evaluated`` (M values evaluated),
+        ``exact_estimated_seconds`` and ``exact_search_complete`` (False: it
+        stopped at ``total_seconds``, and an answer is the smallest M
+        evaluated that meets the target, perhaps not the smallest that does).
+        The four are None for the law alone.
 
     Examples
     --------
@@ -192,6 +200,18 @@ class DesignResult:
         m = self.exact_anchors[0]
         s = self.statistic("exact", 0, m)
         if s is None:
+            top = self.settings.get("exact_max_anchors")
+            if self.settings.get("exact_search_complete") is False:
+                return (
+                    f"Answer (alpha = {a:g}): infeasible within what can be evaluated (the "
+                    "exact search stopped at its total budget; see Feasible below)."
+                )
+            if top is not None and top < p.max_anchors:
+                tried = f"M <= {top}" if top >= (0 if p.anchors else 1) else "no M fits"
+                return (
+                    f"Answer (alpha = {a:g}): infeasible within what can be evaluated "
+                    f"({tried}; see Feasible below)."
+                )
             return f"Answer (alpha = {a:g}): infeasible within the budget."
         return (
             f"Answer (alpha = {a:g}): M = {m} anchors: in {100 * p.reliability:g}% of deployments "

@@ -68,7 +68,9 @@ def search_many(
         The range of M searched.
     prefetch : callable, optional
         Called with the sorted list of the M every unfinished search asks for
-        next, before any predicate is evaluated at them.
+        next, before any predicate is evaluated at them. If it returns
+        ``False`` the searches stop there (a budget is spent): the unfinished
+        ones answer None.
 
     Returns
     -------
@@ -79,13 +81,21 @@ def search_many(
     --------
     >>> search_many([lambda m: m >= 7, lambda m: m >= 30], [10, 10], 0, 100)
     [7, 30]
+    >>> rounds = []
+    >>> def budget(ms):  # allow three rounds of evaluations
+    ...     rounds.append(ms)
+    ...     return len(rounds) <= 3
+    >>> search_many([lambda m: m >= 7], [10], 0, 100, prefetch=budget)
+    [None]
+    >>> rounds  # the fourth round was refused: the search had not reached 7 yet
+    [[10], [9], [7], [3]]
     """
     gens = [_search(lo, hi, s) for s in starts]
     out: list[int | None] = [None] * len(gens)
     pending = {i: next(g) for i, g in enumerate(gens)}
     while pending:
-        if prefetch is not None:
-            prefetch(sorted(set(pending.values())))
+        if prefetch is not None and prefetch(sorted(set(pending.values()))) is False:
+            break  # the caller's budget is spent: the unfinished searches answer None
         for i, m in list(pending.items()):
             try:
                 pending[i] = gens[i].send(bool(preds[i](m)))
