@@ -150,6 +150,8 @@ def plot_feasible_region(
     pos = (law.m > 0) & np.isfinite(law.value)
 
     def first_meeting(values: NDArray[np.float64], ms: NDArray[np.int64]) -> NDArray[np.float64]:
+        if ms.size == 0:  # nothing evaluated (the exact route's budget fits no M)
+            return np.full(tg.shape, np.nan)
         ok = values[None, :] <= tg[:, None]
         return np.where(ok.any(axis=1), ms[np.argmax(ok, axis=1)], np.nan)
 
