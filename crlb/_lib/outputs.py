@@ -82,14 +82,14 @@ def writable_directory(path: str | os.PathLike[str]) -> bool:
     return os.path.isdir(path) and os.access(path, os.W_OK | os.X_OK)
 
 
-def _creatable(param: str, directory: Path, what: str) -> None:
-    """Raise unless ``directory`` exists and is writable, or can be created."""
+def _creatable(param: str, path: Path, directory: Path, what: str) -> None:
+    """Raise unless ``directory`` (``path`` or its parent) is writable or can be created."""
     base = _nearest_existing(directory.absolute())
     if not base.is_dir():
-        raise _error(param, directory, f"{what} cannot be created: {base} is a file")
+        raise _error(param, path, f"{what} cannot be created: {base} is a file")
     if not writable_directory(base):
         verb = "is not writable" if base == directory.absolute() else "cannot be created"
-        raise _error(param, directory, f"{what} {verb} (no write permission in {base})")
+        raise _error(param, path, f"{what} {verb} (no write permission in {base})")
 
 
 def output_file(
@@ -135,6 +135,8 @@ def output_file(
     p = Path(path)
     if str(path) == "":
         raise _error(param, p, "an empty path")
+    if p.is_dir():
+        raise _error(param, p, "is a directory; give a file name")
     if figure:
         fmt = p.suffix.lower().lstrip(".")
         known = figure_formats()
@@ -145,13 +147,11 @@ def output_file(
         if fmt not in known:
             listed = ", ".join(f".{f}" for f in sorted(known))
             raise _error(param, p, f"unsupported figure format '.{fmt}' (supported: {listed})")
-    if p.is_dir():
-        raise _error(param, p, "is a directory; give a file name")
     if p.exists() and not overwrite:
         raise _error(param, p, "exists already; remove it or choose another name")
     if p.exists() and not os.access(p, os.W_OK):
         raise _error(param, p, "exists and is not writable")
-    _creatable(param, p.parent if str(p.parent) else Path("."), "its directory")
+    _creatable(param, p, p.parent, "its directory")
     return p
 
 
@@ -188,5 +188,5 @@ def output_directory(path: str | os.PathLike[str], *, param: str) -> Path:
         raise _error(param, p, "an empty path")
     if p.exists() and not p.is_dir():
         raise _error(param, p, "is a file, not a directory")
-    _creatable(param, p, "the directory")
+    _creatable(param, p, p, "the directory")
     return p

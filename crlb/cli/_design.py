@@ -14,9 +14,15 @@ from pathlib import Path
 import numpy as np
 
 from crlb._lib.jsonio import json_ready
+from crlb._lib.outputs import output_file
+from crlb._lib.validate import integer, positive
 from crlb.errors import InvalidParameterError
 
 from ._common import add_noise_flags, emit, noise_components, noise_mixture
+
+# Upper limits of options that would otherwise allocate in proportion to the user's number.
+_MAX_ALPHA_STEPS = 1001  # alphas of a feasible region (each one is three searches)
+_MAX_GRID = 2001  # points per axis of a bound map (4 million points)
 
 __all__ = [
     "add_bound_map",
@@ -72,7 +78,12 @@ def add_design(p: argparse.ArgumentParser) -> None:
         metavar=("LO", "HI"),
         help="feasible region: --alpha-steps values of alpha from LO to HI (overrides --alpha)",
     )
-    p.add_argument("--alpha-steps", type=int, default=9, help="alphas in --alpha-range (9)")
+    p.add_argument(
+        "--alpha-steps",
+        type=int,
+        default=9,
+        help=f"alphas in --alpha-range (9; at most {_MAX_ALPHA_STEPS})",
+    )
     p.add_argument(
         "--statistic",
         default="mean",
@@ -91,18 +102,55 @@ def add_design(p: argparse.ArgumentParser) -> None:
     p.add_argument("--law-only", action="store_true", help="skip the exact Monte Carlo")
     p.add_argument("--replicates", type=int, default=200, help="random deployments per M (200)")
     p.add_argument("--base", type=int, default=16, help="agent deployments for the law (16)")
+    p.add_argument(
+        "--budget-seconds",
+        type=float,
+        default=20.0,
+        metavar="S",
+        help="estimated single-core seconds one evaluated M may cost (20); the exact search "
+        "stops at the largest M that fits, the answer then says so",
+    )
+    p.add_argument(
+        "--budget-total",
+        type=float,
+        default=120.0,
+        metavar="S",
+        help="estimated single-core seconds the whole exact search may cost (120)",
+    )
     p.add_argument("--plot", metavar="FILE", help="statistic vs M plot (.png or .pdf)")
     p.add_argument("--region-plot", metavar="FILE", help="feasible region over (alpha, M)")
     p.add_argument("--json", action="store_true", help="machine-readable output")
     add_sweep_arguments(p)
 
 
+def _count(name: str, value: int, lo: int, hi: int) -> int:
+    """An integer option in ``lo..hi`` (refused before anything is allocated for it)."""
+    if integer(name, value, minimum=lo) > hi:
+        raise InvalidParameterError(f"{name} must be at most {hi}, got {value}", param=name)
+    return value
+
+
+def _plots(args: argparse.Namespace, *names: str) -> None:
+    """Check the figure files of the options ``names`` before any work (format, directory)."""
+    for name in names:
+        value = getattr(args, name.lstrip("-").replace("-", "_"))
+        if value is not None:
+            output_file(value, param=name, figure=True)
+
+
 def run_design(args: argparse.Namespace) -> None:
-    from crlb.design import DesignProblem, design
+    from crlb.design import DesignProblem, EvaluationBudget, design
     from crlb.plotting import plot_design, plot_feasible_region
     from crlb.sweep import sweep_options
 
+    _plots(args, "--plot", "--region-plot")
+    opts = sweep_options(args, quiet=args.json)
+    budget = EvaluationBudget(
+        seconds=positive("--budget-seconds", args.budget_seconds, unit="s"),
+        total_seconds=positive("--budget-total", args.budget_total, unit="s"),
+    )
     if args.alpha_range:
+        _count("--alpha-steps", args.alpha_steps, 1, _MAX_ALPHA_STEPS)
         alpha = tuple(np.linspace(*args.alpha_range, args.alpha_steps).tolist())
     else:
         alpha = args.alpha[0] if len(args.alpha) == 1 else tuple(args.alpha)
@@ -125,12 +173,12 @@ def run_design(args: argparse.Namespace) -> None:
         problem = DesignProblem.from_density(density=args.density, **kw)
     else:
         problem = DesignProblem(size=args.size, **kw)
-    opts = sweep_options(args, quiet=args.json)
     res = design(
         problem,
         method="law" if args.law_only else "both",
         replicates=args.replicates,
         n_base=args.base,
+        budget=budget,
         **opts,
     )
     if args.plot:
@@ -162,6 +210,7 @@ def run_placement(args: argparse.Namespace) -> None:
     from crlb.design import bound_map, greedy_placement
     from crlb.plotting import plot_bound_map
 
+    _plots(args, "--plot")
     agents, sites = _points(args.agents, "AGENTS"), _points(args.sites, "SITES")
     noise = noise_mixture(args.alpha, args)
     anchors = _points(args.anchors, "--anchors") if args.anchors else None
@@ -216,7 +265,9 @@ def add_bound_map(p: argparse.ArgumentParser) -> None:
         required=True,
         help="map window [m]",
     )
-    p.add_argument("--grid", type=int, default=201, help="points per axis (201)")
+    p.add_argument(
+        "--grid", type=int, default=201, help=f"points per axis (201; at most {_MAX_GRID})"
+    )
     p.add_argument("--cooperators", metavar="FILE", help="JSON list of static cooperating nodes")
     p.add_argument(
         "--cooperator-std", type=float, default=0.0, help="their position std [m] (0: known)"
@@ -231,6 +282,8 @@ def run_bound_map(args: argparse.Namespace) -> None:
     from crlb.design import bound_map
     from crlb.plotting import plot_bound_map
 
+    _plots(args, "--plot")
+    _count("--grid", args.grid, 2, _MAX_GRID)
     anchors = _points(args.anchors, "ANCHORS")
     coop = _points(args.cooperators, "--cooperators") if args.cooperators else None
     noise = noise_mixture(args.alpha, args)

@@ -12,6 +12,7 @@ import sys
 
 import numpy as np
 
+from crlb._lib.outputs import output_directory
 from crlb.errors import CrlbError
 
 from ._common import bounds_text, emit
@@ -39,8 +40,6 @@ def add_check(p: argparse.ArgumentParser) -> None:
 
 
 def run_check(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from crlb.paper import discover, report_markdown, run_checks
 
     known = discover()
@@ -52,7 +51,7 @@ def run_check(args: argparse.Namespace) -> int:
         raise CrlbError(
             f"unknown check(s) {', '.join(unknown)}; known: {', '.join(known)}", param="names"
         )
-    out = Path(args.out) if args.out else None
+    out = output_directory(args.out, param="--out") if args.out else None
     if out:
         out.mkdir(parents=True, exist_ok=True)
     results = run_checks(quick=args.quick, names=args.names or None, out=out, quiet=args.json)
@@ -77,6 +76,7 @@ def run_reproduce(args: argparse.Namespace) -> int:
     from crlb.paper import reproduce
 
     log = (lambda *_: None) if args.json else (lambda msg: print(msg, file=sys.stderr))
+    output_directory(args.out, param="--out")
     rep = reproduce(
         args.out,
         quick=args.quick,

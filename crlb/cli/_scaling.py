@@ -22,6 +22,7 @@ from ._common import add_noise_flags, emit, noise_mixture
 __all__ = ["add_scaling", "run_scaling"]
 
 _RHO_NAMES = ("auto", "disk", "square", "torus")
+_MAX_DEPLOYMENT_BYTES = 2.0**30  # one deployment's positions and matrices
 
 
 def _rho_arg(text: str) -> str | float:
@@ -88,6 +89,22 @@ def _rho(choice: str | float, radius: float, size: float, torus: bool) -> tuple[
     return (rho_torus if name == "torus" else rho_square)(radius, size), name
 
 
+def _check_size(agents: int, anchors: int, levels: list[int]) -> None:
+    """Refuse levels whose deployments would not fit in memory, before anything is drawn.
+
+    A deployment draws the positions of all its nodes at once and keeps their
+    link products: about ``32 (N + M + K)`` bytes for the largest level K.
+    """
+    top = max(levels)
+    need = 32.0 * (agents + anchors + top)
+    if need > _MAX_DEPLOYMENT_BYTES:
+        raise InvalidParameterError(
+            f"--new {top}: one deployment would need about {need / 1e9:.3g} GB (more than "
+            f"{_MAX_DEPLOYMENT_BYTES / 1e9:.3g} GB); use smaller levels",
+            param="--new",
+        )
+
+
 def _summary_row(s, i: int, name: str) -> dict[str, float]:
     """Level i of a TrialSummary: the law's mean and its relative gap, keys prefixed by name."""
     return {
@@ -103,8 +120,10 @@ def run_scaling(args: argparse.Namespace) -> None:
     from crlb.sweep import sweep_options
 
     positive("--size", args.size, unit="m")
+    opts = sweep_options(args, quiet=args.json)  # checked (workers, store) before any work
     g = fisher_information(noise_mixture(args.alpha, args))
     levels = sorted(set(args.new))
+    _check_size(args.agents, args.anchors, levels)
     case = {
         "n_agents": args.agents,
         "n_anchors": args.anchors,
@@ -117,7 +136,7 @@ def run_scaling(args: argparse.Namespace) -> None:
         [case],
         levels,
         n_deployments=args.deployments,
-        **sweep_options(args, quiet=args.json),
+        **opts,
     )
     rho, rho_name = _rho(args.rho, args.radius, args.size, args.torus)
     summaries: dict[str, Any] = {}

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import argparse
 
+from crlb._lib.outputs import output_directory
+
 from ._common import emit
 
 __all__ = ["add_simulate", "run_simulate"]
@@ -56,6 +58,8 @@ def _flag_settings(args: argparse.Namespace) -> dict:
 def run_simulate(args: argparse.Namespace) -> None:
     from crlb.vehicular import load_config, merge_config, parse_overrides, run, save_run
 
+    if args.out:  # before the run: a bad directory must not cost the results
+        output_directory(args.out, param="--out")
     base = load_config(args.config).to_dict() if args.config else {}
     config = merge_config(merge_config(base, _flag_settings(args)), parse_overrides(args.sets))
     metrics = run(config)

@@ -41,6 +41,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from crlb._lib.outputs import output_directory
 from crlb._lib.progress import silenced
 
 __all__ = ["CheckResult", "Row", "check_main", "format_table", "run_checks", "symbolic_row"]
@@ -218,8 +219,12 @@ def run_checks(
 
     Each check prints its table as it finishes; ``quiet`` silences that and
     every progress bar (the CLI's ``--json``). A check that raises is reported as a FAIL row naming
-    the exception, so one broken check does not hide the others.
+    the exception, so one broken check does not hide the others. ``out`` (where the checks write
+    their tables) is checked before any check runs: a file or a directory that cannot be created
+    raises :class:`~crlb.errors.InvalidParameterError`.
     """
+    if out is not None:
+        output_directory(out, param="out")
     results = []
     for name in names or discover():
         buffer = io.StringIO()

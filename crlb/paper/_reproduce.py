@@ -17,6 +17,7 @@ import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from crlb._lib.outputs import output_directory
 from crlb._lib.progress import silenced
 
 from ._harness import CheckResult, report_markdown, run_checks
@@ -75,8 +76,17 @@ def reproduce(
         Do not echo the checks' tables, and show no progress bar.
     log : callable
         Progress messages (``print`` by default).
+
+    Returns
+    -------
+    Reproduction
+
+    Raises
+    ------
+    InvalidParameterError
+        ``out`` is a file, or cannot be created or written (checked first).
     """
-    out = Path(out)
+    out = output_directory(out, param="out")
     out.mkdir(parents=True, exist_ok=True)
     with silenced() if quiet else contextlib.nullcontext():
         rep = _checks_and_figures(out, quick, figures, checks, quiet, log)

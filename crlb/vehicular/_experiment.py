@@ -52,6 +52,7 @@ from numpy.typing import NDArray
 
 from crlb._lib.frozen import freeze_arrays, readonly
 from crlb._lib.jsonio import json_ready
+from crlb._lib.outputs import output_directory
 from crlb._lib.torus import min_image
 from crlb.mobile import MobileBounds
 from crlb.plotting import plot_run, save_figure
@@ -433,6 +434,9 @@ def save_run(metrics: Mapping, out_dir: str | Path) -> list[Path]:
 
     Raises
     ------
+    InvalidParameterError
+        ``out_dir`` is a file or cannot be created or written (checked before
+        anything is written).
     ValueError
         ``metrics`` holds a non-finite number (:func:`run` gives None instead).
 
@@ -446,11 +450,13 @@ def save_run(metrics: Mapping, out_dir: str | Path) -> list[Path]:
     >>> names
     ['metrics.json', 'errors.png', 'errors.pdf']
     """
-    out = Path(out_dir)
+    out = output_directory(out_dir, param="out_dir")
+    text = json.dumps(metrics, indent=1, allow_nan=False)  # refuses NaN before writing
+    figure = plot_run(metrics)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "metrics.json"
-    path.write_text(json.dumps(metrics, indent=1, allow_nan=False))
-    return [path, *save_figure(plot_run(metrics), out, "errors")]
+    path.write_text(text)
+    return [path, *save_figure(figure, out, "errors")]
 
 
 _STEP_OUTPUTS = (

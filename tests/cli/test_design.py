@@ -1,6 +1,7 @@
 """crlb.cli._design: design, placement and bound-map."""
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -139,3 +140,90 @@ def test_points_file_errors_carry_the_flag_and_the_file(tmp_path):
     with pytest.raises(InvalidParameterError, match="list of") as e:
         _points(str(bad), "SITES")
     assert (e.value.param, e.value.path, e.value.line) == ("SITES", str(bad), None)
+
+
+# ---------------------------------------------------------------------- issue 11: bad outputs,
+# hard problems and runaway workers fail or answer before the work
+
+DESIGN = ["design", "--agents", "6", "--size", "100", "--radius", "60", "--target", "0.8"]
+EXACT = [*DESIGN, "--replicates", "35", "--workers", "1"]
+
+
+@pytest.fixture
+def no_design(monkeypatch):
+    """Fail the test if the design computation starts."""
+    import crlb.design
+
+    def refuse(*args, **kw):
+        raise AssertionError("the work started before the arguments were checked")
+
+    monkeypatch.setattr(crlb.design, "design", refuse)
+
+
+@pytest.mark.parametrize(
+    ("option", "value", "match"),
+    [
+        ("--plot", "out.txt", r"--plot out.txt: unsupported figure format '.txt'"),
+        ("--plot", "{file}/x.png", r"--plot .*file/x.png: its directory cannot be created"),
+        ("--plot", "{tmp}", r"--plot .*: is a directory"),
+        ("--region-plot", "region", r"--region-plot region: cannot tell the figure format"),
+        ("--store", "{file}/store", r"--store .*file/store: the directory cannot be created"),
+        ("--workers", "0", r"--workers must be an integer >= 1, got 0"),
+        ("--chunk-size", "0", r"--chunk-size must be an integer >= 1"),
+        ("--budget-seconds", "0", r"--budget-seconds must be a positive"),
+        ("--budget-total", "-1", r"--budget-total must be a positive"),
+    ],
+)
+def test_design_refuses_bad_options_before_the_work(
+    tmp_path, capsys, no_design, option, value, match
+):
+    (tmp_path / "file").write_text("x")
+    value = value.format(file=tmp_path / "file", tmp=tmp_path)
+    code, out, err = run(capsys, *EXACT, option, value)
+    assert code == 1 and out == ""
+    assert re.search(match, err), err
+    assert err.startswith("crlb design: error: ") and "Traceback" not in err
+
+
+def test_design_refuses_a_huge_alpha_grid(capsys, no_design):
+    code, _, err = run(capsys, *DESIGN, "--alpha-range", "0", "1", "--alpha-steps", "100000000")
+    assert code == 1 and "--alpha-steps must be at most 1001" in err
+
+
+def test_design_with_a_billion_anchor_budget_answers_at_once(capsys):
+    # the issue's example: a hard target and --max-anchors 1000000000 (ran past a minute)
+    hard = ["--agents", "10", "--size", "100", "--radius", "40", "--target", "0.01"]
+    code, out, err = run(
+        capsys, "design", *hard, "--max-anchors", "1000000000", "--replicates", "35",
+        "--workers", "1", "--budget-seconds", "0.2", "--json",
+    )  # fmt: skip
+    assert code == 0 and err == ""
+    d = json.loads(out)
+    top = d["settings"]["exact_max_anchors"]
+    assert d["feasible"] is False and d["answer"] is None
+    assert d["curves"]["exact"]["m"] == [top] and top < 10**9  # one M evaluated
+    assert "Infeasible within what can be evaluated" in d["reason"]
+
+
+def test_design_caps_a_million_workers_with_a_note(capsys, monkeypatch):
+    from crlb.sweep import _workers
+
+    monkeypatch.setattr(_workers, "usable_cpus", lambda: 1)
+    code, out, err = run(capsys, *DESIGN, "--replicates", "35", "--workers", "1000000")
+    assert code == 0 and out.startswith("Answer")
+    note = "note: --workers 1000000 is more than 4 x the 1 usable CPU(s): using 4 worker processes"
+    assert err == note + "\n"
+
+
+def test_placement_and_bound_map_check_their_plot_first(layout, tmp_path, capsys):
+    agents, sites = layout
+    code, _, err = run(
+        capsys, "placement", str(agents), str(sites), "--budget", "3", "--radius", "60",
+        "--plot", str(tmp_path / "map.doc"),
+    )  # fmt: skip
+    assert code == 1 and "--plot" in err and "unsupported figure format '.doc'" in err
+    code, _, err = run(
+        capsys, "bound-map", str(sites), "--radius", "80", "--extent", "0", "100", "0", "100",
+        "--grid", "100000",
+    )  # fmt: skip
+    assert code == 1 and "--grid must be at most 2001, got 100000" in err

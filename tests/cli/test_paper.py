@@ -34,3 +34,20 @@ def test_reproduce_writes_an_index(tmp_path, capsys):
     index = (tmp_path / "index.md").read_text()
     assert "## Paper checks" in index and "fig6_skyplot.png" in index
     assert data["figures"]["fig_skyplot"] and code == (0 if not data["failed_checks"] else 1)
+
+
+def test_check_and_reproduce_check_out_before_the_work(tmp_path, capsys, monkeypatch):
+    import crlb.paper
+
+    def refuse(*args, **kw):
+        raise AssertionError("the work started before --out was checked")
+
+    monkeypatch.setattr(crlb.paper, "run_checks", refuse)
+    monkeypatch.setattr(crlb.paper, "reproduce", refuse)
+    report = tmp_path / "report.md"
+    report.write_text("mine")
+    for command in ("check", "reproduce"):
+        for out in (report, report / "sub"):
+            code, _, err = run(capsys, command, "--quick", "--out", str(out))
+            assert code == 1 and err.startswith(f"crlb {command}: error: --out {out}: ")
+    assert report.read_text() == "mine"

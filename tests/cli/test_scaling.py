@@ -112,3 +112,16 @@ def test_errors(capsys):
     assert code == 1 and "localizable" in err  # R = 0.05: no deployment is localizable
     code, _, err = run(capsys, "scaling", "anchors", *SMALL, "--radius", "-1", "--new", "10")
     assert code == 1 and "radius must be > 0" in err
+
+
+def test_levels_that_cannot_fit_in_memory_are_refused_before_the_work(capsys, tmp_path):
+    code, _, err = run(
+        capsys, "scaling", "anchors", *SMALL, "--radius", "0.5", "--new", "1000000000"
+    )
+    assert code == 1 and "--new 1000000000: one deployment would need about 32 GB" in err
+    (tmp_path / "file").write_text("x")
+    code, _, err = run(
+        capsys, "scaling", "anchors", *SMALL, "--radius", "0.5", "--new", "4",
+        "--store", str(tmp_path / "file" / "s"),
+    )  # fmt: skip
+    assert code == 1 and "--store" in err and "cannot be created" in err

@@ -31,3 +31,19 @@ def test_simulate_bad_key_is_named(capsys):
     assert code == 1 and "sigma_rr" in err
     code, _, err = run(capsys, "simulate", "--steps", "12", "--set", "scenario.alpha=1.5")
     assert code == 1 and "alpha" in err
+
+
+def test_simulate_checks_out_before_the_run(tmp_path, capsys, monkeypatch):
+    import crlb.vehicular
+
+    def refuse(*args, **kw):
+        raise AssertionError("the run started before --out was checked")
+
+    monkeypatch.setattr(crlb.vehicular, "run", refuse)
+    existing = tmp_path / "metrics.json"
+    existing.write_text("{}")
+    for out, what in ((existing, "is a file, not a directory"),
+                      (existing / "sub", "cannot be created")):  # fmt: skip
+        code, stdout, err = run(capsys, "simulate", "--steps", "12", "--out", str(out))
+        assert code == 1 and stdout == "" and f"--out {out}: " in err and what in err
+    assert existing.read_text() == "{}"

@@ -29,3 +29,54 @@ def test_single_file_format_from_the_suffix(tmp_path):
     assert svg.read_text().lstrip().startswith("<?xml")
     with pytest.raises(InvalidParameterError, match="suffix"):
         save_figure(fig, tmp_path / "no_suffix")
+
+
+# ---------------------------------------------------------------------- issue 11: bad paths
+
+
+@pytest.mark.parametrize(
+    ("target", "match"),
+    [
+        ("out.txt", r"^out .*out\.txt: unsupported figure format '\.txt' \(supported: .*\.png"),
+        ("{file}/x.png", r"its directory cannot be created: .*file is a file"),
+        ("{tmp}", "is a directory; give a file name"),
+    ],
+)
+def test_bad_single_files_are_refused_before_writing(tmp_path, target, match):
+    (tmp_path / "file").write_text("x")
+    out = target.format(file=tmp_path / "file", tmp=tmp_path)
+    if not out.startswith("/"):
+        out = str(tmp_path / out)
+    with pytest.raises(InvalidParameterError, match=match) as ei:
+        save_figure(Figure(figsize=(1.0, 1.0)), out)
+    assert ei.value.param == "out" and ei.value.path == out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]  # nothing written
+
+
+def test_a_directory_that_cannot_be_made_is_refused(tmp_path):
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(InvalidParameterError, match="the directory cannot be created") as ei:
+        save_figure(Figure(figsize=(1.0, 1.0)), tmp_path / "file" / "sub", "f")
+    assert ei.value.param == "out"
+
+
+def test_plot_functions_name_their_path_parameter(tmp_path):
+    from crlb.plotting import plot_run
+
+    metrics = {"per_step": {k: [0.0, 1.0] for k in ("distance", "mean_error", "p90_error",
+                                                     "rmse", "bound_full_rms",
+                                                     "bound_causal_rms")}}  # fmt: skip
+    with pytest.raises(InvalidParameterError, match=r"^path .*errors\.txt: unsupported") as ei:
+        plot_run(metrics, tmp_path / "errors.txt")
+    assert ei.value.param == "path"
+
+
+def test_an_os_error_while_writing_names_the_file(tmp_path, monkeypatch):
+    fig = Figure(figsize=(1.0, 1.0))
+
+    def disk_full(*args, **kw):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(fig, "savefig", disk_full)
+    with pytest.raises(InvalidParameterError, match=r"cannot write the figure: No space left"):
+        save_figure(fig, tmp_path / "f.png")
