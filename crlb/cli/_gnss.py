@@ -104,8 +104,10 @@ def add_skyplot(p: argparse.ArgumentParser) -> None:
 
 
 def run_skyplot(args: argparse.Namespace) -> None:
+    from crlb._lib.outputs import output_directory
     from crlb.paper.figures.fig_skyplot import main as skyplot
 
+    output_directory(args.out_dir, param="OUT_DIR")
     alm, week = _almanac_and_week(args)
     paths = skyplot(
         args.out_dir,

@@ -143,8 +143,11 @@ def add_derive(p: argparse.ArgumentParser) -> None:
 def run_derive(args: argparse.Namespace) -> None:
     from pathlib import Path
 
+    from crlb._lib.outputs import output_directory
     from crlb.symbolic import derive
 
+    if args.out:
+        output_directory(args.out, param="--out")
     d = derive(args.theorem)
     print(d.latex() if args.latex else d.text(use_unicode=not args.ascii))
     if args.out:
