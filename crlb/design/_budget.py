@@ -163,6 +163,13 @@ def exact_limit(problem: DesignProblem, replicates: int, budget: EvaluationBudge
     int
         Found by bisection on the cost model (which grows with M): nothing is
         allocated, whatever ``max_anchors`` is.
+
+    Examples
+    --------
+    >>> from crlb.design import DesignProblem
+    >>> p = DesignProblem(n_agents=6, size=100.0, radius=60.0, target=0.8)
+    >>> exact_limit(p, 35, EvaluationBudget())  # the whole anchor budget (1000) fits
+    1000
     """
     lo, hi = -1, problem.max_anchors  # fits(lo) (by convention), the answer is in [lo, hi]
     if _fits(problem, replicates, budget, hi):
@@ -177,7 +184,14 @@ def exact_limit(problem: DesignProblem, replicates: int, budget: EvaluationBudge
 
 
 def evaluation_cost(problem: DesignProblem, replicates: int, m: int) -> str:
-    """The estimated cost of evaluating M = ``m`` exactly, in words."""
+    """The estimated cost of evaluating M = ``m`` exactly, in words.
+
+    Examples
+    --------
+    >>> from crlb.design import DesignProblem
+    >>> evaluation_cost(DesignProblem(n_agents=10, size=100.0, radius=40.0, target=1.0), 200, 10**5)
+    'an estimated 10 s of one core for 200 deployments and 67.2 MB per deployment'
+    """
     seconds, memory = deployment_cost(problem, m)
     return (
         f"an estimated {replicates * seconds:.3g} s of one core for {replicates} deployments "
