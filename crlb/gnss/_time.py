@@ -104,7 +104,7 @@ def greenwich_sidereal_angle(t_gps: ArrayLike) -> NDArray[np.float64]:
     -------
     ndarray
         GMST of the IAU 1982 model (Aoki et al. 1982) with UT1 taken equal to
-        UTC = GPS - leap seconds (|UT1 - UTC| < 0.9 s, i.e. < 0.004 deg).
+        UTC = GPS - leap seconds (``|UT1 - UTC| < 0.9 s``, i.e. < 0.004 deg).
 
     Notes
     -----
