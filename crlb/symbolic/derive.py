@@ -128,7 +128,7 @@ class Derivation:
 
 
 class DerivationDraft:
-    """A derivation being built: append steps, record checks and values, then :meth:`finish`.
+    """A derivation being built: add steps, checks, values; then :meth:`~DerivationDraft.finish`.
 
     Examples
     --------
