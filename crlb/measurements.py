@@ -3,7 +3,7 @@
 A link between node k and node m yields ``theta = f(x_k - x_m) + n`` (Section III
 of the paper). Every model here depends on the positions only through the
 difference ``diff = x_k - x_m``, so the gradient with respect to ``x_m`` is minus
-the gradient with respect to ``x_k``; :meth:`gradient` returns the latter,
+the gradient with respect to ``x_k``; :meth:`Modality.gradient` returns the latter,
 batch-first, for an array of differences of shape ``(L, D)``.
 
 ==============  ==========================================  ===========
@@ -57,9 +57,11 @@ class Modality:
     edge_params: ClassVar[dict[str, float]] = {}
 
     def value(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``f(diff)`` for differences of shape ``(L, D)``: shape ``(L,)``."""
         raise NotImplementedError
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The gradient of ``f`` with respect to ``x_k``, shape ``(L, D)``."""
         raise NotImplementedError
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
