@@ -21,6 +21,7 @@ import importlib
 import inspect
 import re
 import sys
+import warnings
 from typing import Any
 
 from sphinx.util import logging
@@ -305,7 +306,27 @@ class GalleryOrder:
         return "<GalleryOrder>"
 
 
+def _route_numpydoc_warnings() -> None:
+    """Make numpydoc's complaints (an unknown section, ...) Sphinx warnings.
+
+    numpydoc reports a docstring it cannot fully parse with
+    :func:`warnings.warn`, which ``sphinx-build -W`` does not count; as Sphinx
+    warnings they fail the build like a broken reference.
+    """
+    warnings.filterwarnings("always", category=UserWarning, module="numpydoc")
+    previous = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if "numpydoc" in str(filename):
+            logger.warning("numpydoc: %s", message, type="numpydoc")
+        else:
+            previous(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+
+
 def setup(app: Any) -> dict[str, Any]:
+    _route_numpydoc_warnings()
     app.connect("missing-reference", resolve_alias)
     app.connect("autodoc-process-docstring", data_docstring, priority=400)
     app.connect("env-check-consistency", check_api_complete)
