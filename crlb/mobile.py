@@ -179,7 +179,7 @@ def displacement_sigma(
     InvalidParameterError
         Neither or both forms, ``sigma_ins`` without ``dt`` (or ``dt`` alone),
         a value that is not positive, or a displacement noise outside
-        ``[1e-154, 1e153]`` m (:data:`SIGMA_RANGE`; its information
+        ``[1e-154, 1e153]`` m (``SIGMA_RANGE``; its information
         ``1/sigma^2`` would not be a normal float).
 
     Examples
