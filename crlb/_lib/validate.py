@@ -52,7 +52,19 @@ from numpy.typing import NDArray
 
 from crlb.errors import InvalidParameterError
 
-__all__ = ["fraction", "integer", "is_real", "positions_2d", "positive", "real"]
+from .quote import quote
+
+__all__ = [
+    "degrees",
+    "fraction",
+    "integer",
+    "is_real",
+    "mask_range",
+    "positions_2d",
+    "positive",
+    "real",
+    "real_array",
+]
 
 
 def _unit(unit: str) -> str:
@@ -247,8 +259,9 @@ def positions_2d(name: str, value: Any) -> NDArray[np.float64]:
     Raises
     ------
     InvalidParameterError
-        ``value`` is not numeric, not of shape ``(n, 2)``, or has a
-        non-finite row (the message names the first one).
+        ``value`` does not hold numbers only (a bool or a numeric string is
+        not a number), is not of shape ``(n, 2)``, or has a non-finite row
+        (the message names the first one).
 
     Examples
     --------
@@ -263,10 +276,11 @@ def positions_2d(name: str, value: Any) -> NDArray[np.float64]:
     """
     if value is None:
         return np.zeros((0, 2))
-    try:
-        P = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise _error(name, f"{name} must be an (n, 2) array of positions [m]") from None
+    if isinstance(value, (list, tuple)) and len(value) == 0:
+        return np.zeros((0, 2))
+    P = _numeric_array(value)
+    if P is None:
+        raise _error(name, f"{name} must be an (n, 2) array of positions [m]")
     if P.size == 0:
         return np.zeros((0, 2))
     if P.ndim != 2 or P.shape[1] != 2:
@@ -277,3 +291,107 @@ def positions_2d(name: str, value: Any) -> NDArray[np.float64]:
     if bad.size:
         raise _error(name, f"{name}[{bad[0]}] is not finite: {P[bad[0]].tolist()}")
     return P
+
+
+def _numeric_array(value: Any) -> NDArray[np.float64] | None:
+    """``value`` as a float array if it holds numbers only, else None.
+
+    numpy converts ``[True, 1.5]`` to ``[1.0, 1.5]`` and ``["1.5"]`` with
+    ``dtype=float`` to ``[1.5]``: the kinds are checked first, and a list's
+    entries are checked for booleans hidden among numbers.
+    """
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError):
+        return None
+    if arr.dtype.kind not in "iuf":
+        return None
+    if not isinstance(value, np.ndarray) and arr.size:
+        flat = np.asarray(value, dtype=object).ravel()
+        if any(isinstance(x, (bool, np.bool_)) for x in flat):
+            return None
+    return arr.astype(np.float64)
+
+
+def real_array(name: str, value: Any, *, unit: str = "") -> NDArray[np.float64]:
+    """``value`` as a float array of finite numbers (numeric dtypes only: no bools, no strings).
+
+    Raises
+    ------
+    InvalidParameterError
+        ``value`` does not convert to a numeric array (``"1.5"`` and ``True``
+        are not numbers), or an entry is not finite.
+
+    Examples
+    --------
+    >>> real_array("height", [0, 2.5]).tolist()
+    [0.0, 2.5]
+    >>> real_array("lat", "45")
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: lat must be a real number or an array of them, got '45'
+    """
+    arr = np.asarray(float(value)) if is_real(value) else _numeric_array(value)
+    if arr is None:
+        raise _error(
+            name,
+            f"{name} must be a real number or an array of them{_unit(unit)}, got {quote(value)}",
+        )
+    if not np.all(np.isfinite(arr)):
+        raise _error(name, f"{name} must be finite{_unit(unit)}, got {quote(value)}")
+    return arr
+
+
+def degrees(
+    name: str, value: Any, low: float, high: float, *, high_open: bool = False
+) -> NDArray[np.float64]:
+    """``value`` as a float array of angles [deg] in ``[low, high]`` (open at ``high`` if asked).
+
+    The domains of crlb: latitude ``[-90, 90]``, longitude ``[-180, 360)``
+    (both conventions of east longitude), elevation ``[-90, 90]``.
+
+    Raises
+    ------
+    InvalidParameterError
+        Not finite numbers (see :func:`real_array`), or outside the interval.
+
+    Examples
+    --------
+    >>> float(degrees("lat", 45, -90.0, 90.0))
+    45.0
+    >>> degrees("lat", 100.0, -90.0, 90.0)
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: lat must be in [-90, 90] [deg], got 100.0
+    """
+    arr = real_array(name, value, unit="deg")
+    inside = (arr >= low) & ((arr < high) if high_open else (arr <= high))
+    if not np.all(inside):
+        bound = ")" if high_open else "]"
+        raise _error(name, f"{name} must be in [{low:g}, {high:g}{bound} [deg], got {quote(value)}")
+    return arr
+
+
+def mask_range(name: str, value: Any) -> tuple[float, float]:
+    """An elevation-mask range ``(low, high)`` [deg]: ``-90 <= low <= high <= 90``.
+
+    Raises
+    ------
+    InvalidParameterError
+        Not two finite numbers, outside [-90, 90], or ``low > high``.
+
+    Examples
+    --------
+    >>> mask_range("mask_deg", [55, 85])
+    (55.0, 85.0)
+    >>> mask_range("mask_deg", (-100, 200))
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidParameterError: mask_deg must be in [-90, 90] [deg], got (-100, 200)
+    """
+    if not isinstance(value, (list, tuple, np.ndarray)) or len(value) != 2:
+        raise _error(name, f"{name} must be two angles (low, high) [deg], got {quote(value)}")
+    lo, hi = (float(v) for v in degrees(name, value, -90.0, 90.0).reshape(2))
+    if lo > hi:
+        raise _error(name, f"{name} must satisfy low <= high [deg], got {quote(value)}")
+    return lo, hi
