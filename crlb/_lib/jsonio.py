@@ -1,4 +1,4 @@
-"""JSON in and out: results as plain JSON data, and JSON files read with located errors.
+"""JSON out: results as plain JSON data (files are read by :mod:`crlb._lib.files`).
 
 Every ``to_dict`` and ``--json`` output goes through :func:`json_ready`.
 
@@ -10,24 +10,17 @@ means "not localizable", so it becomes ``null``:
 >>> from crlb._lib.jsonio import json_ready
 >>> json_ready({"rmse": np.array([0.5, np.inf]), "n": np.int64(3), "ok": np.bool_(True)})
 {'rmse': [0.5, None], 'n': 3, 'ok': True}
-
-:func:`read_json` parses a file; its errors carry the file, line and column
-as fields (``exc.path``, ``exc.line``, ``exc.column``).
 """
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Hashable
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from crlb.errors import CrlbError, InvalidParameterError
-
-__all__ = ["json_label", "json_ready", "numpy_default", "read_json"]
+__all__ = ["json_label", "json_ready", "numpy_default"]
 
 
 def numpy_default(obj: Any) -> Any:
@@ -90,53 +83,3 @@ def json_label(label: Hashable) -> str | int:
     (3, 'a1', '(0, 1)', 'True')
     """
     return label if isinstance(label, (str, int)) and not isinstance(label, bool) else str(label)
-
-
-def read_json(path: str | Path, *, error: type[CrlbError] = InvalidParameterError) -> Any:
-    """Parse the JSON file ``path``; errors name the file, line and column.
-
-    Parameters
-    ----------
-    path : str or Path
-        The file.
-    error : type, optional
-        The :class:`~crlb.errors.CrlbError` subclass to raise
-        (:class:`~crlb.errors.InvalidParameterError` by default).
-
-    Returns
-    -------
-    object
-        The parsed document.
-
-    Raises
-    ------
-    CrlbError
-        Of type ``error``: the file cannot be read (``exc.path`` set), or it
-        is not valid JSON (``exc.path``, ``exc.line`` and ``exc.column`` set,
-        1-based, and in the message).
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> bad = Path(tempfile.mkdtemp()) / "bad.json"
-    >>> _ = bad.write_text('{"nodes": [1,\\n  2,,\\n]}')
-    >>> try:
-    ...     read_json(bad)
-    ... except InvalidParameterError as exc:
-    ...     print(exc.line, exc.column, str(exc).endswith("line 2 column 5: Expecting value"))
-    2 5 True
-    """
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise error(f"cannot read {path}: {exc.strerror}", path=str(path)) from None
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise error(
-            f"{path}: line {exc.lineno} column {exc.colno}: {exc.msg}",
-            path=str(path),
-            line=exc.lineno,
-            column=exc.colno,
-        ) from None

@@ -1,5 +1,4 @@
-"""Tests of crlb._lib.jsonio: json_ready (the one inf/NaN/numpy cleaning of every JSON output)
-and read_json (JSON files read with located errors)."""
+"""Tests of crlb._lib.jsonio: json_ready, the one inf/NaN/numpy cleaning of every JSON output."""
 
 from __future__ import annotations
 
@@ -9,8 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from crlb._lib.jsonio import json_ready, read_json
-from crlb.errors import InvalidNetworkError, InvalidParameterError
+from crlb._lib.jsonio import json_ready
 
 
 def test_non_finite_floats_become_none_at_any_depth():
@@ -38,27 +36,3 @@ def test_output_is_strict_json_and_input_is_not_modified():
     text = json.dumps(json_ready(obj), allow_nan=False)  # raises on inf/NaN
     assert json.loads(text) == {"rmse": [[0.5, None], [None, 2.0]], "n": 2}
     assert np.isinf(rmse[0, 1]) and isinstance(obj["n"], np.int64)
-
-
-# ---------------------------------------------------------------------------- read_json
-
-
-def test_read_json_parses_a_file(tmp_path):
-    p = tmp_path / "a.json"
-    p.write_text('{"a": [1, 2.5, null]}')
-    assert read_json(p) == {"a": [1, 2.5, None]}
-
-
-def test_read_json_locates_a_syntax_error_in_message_and_fields(tmp_path):
-    p = tmp_path / "bad.json"
-    p.write_text('{"nodes": [\n  {"id": 1},\n  {"id": 2,}\n]}')
-    with pytest.raises(InvalidParameterError, match=r"bad\.json: line 3 column 12: ") as e:
-        read_json(p)
-    assert (e.value.path, e.value.line, e.value.column) == (str(p), 3, 12)
-    assert e.value.param is None
-
-
-def test_read_json_raises_the_error_class_asked_for(tmp_path):
-    with pytest.raises(InvalidNetworkError, match=r"^cannot read .*nope\.json: ") as e:
-        read_json(tmp_path / "nope.json", error=InvalidNetworkError)
-    assert e.value.path == str(tmp_path / "nope.json") and e.value.line is None
