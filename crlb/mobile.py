@@ -86,8 +86,10 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.files import MAX_DATA_BYTES, read_json
 from crlb._lib.frozen import freeze_arrays
 from crlb._lib.jsonio import json_label, json_ready, numpy_default
+from crlb._lib.quote import quote
 from crlb._lib.validate import integer, is_real, real
 from crlb.linalg import (
     DEFAULT_RTOL,
@@ -102,7 +104,7 @@ from crlb.linalg import (
 
 from .errors import InvalidNetworkError, InvalidParameterError
 from .fisher import links_fisher
-from .network import Links, extract_links, network_from_data, read_json
+from .network import Links, extract_links, network_from_data
 
 __all__ = [
     "MobileBounds",
@@ -612,6 +614,16 @@ def write_mobile(
 def read_mobile(path: str | Path) -> tuple[list[nx.Graph], dict]:
     """Read a mobile scenario file (format of :func:`write_mobile`).
 
+    The file is read and checked as :func:`crlb.read_network` reads a network
+    (at most 512 MiB of UTF-8 JSON), each graph by the same rules; its keys
+    are ``graphs`` and the INS keys, numbers (not numeric strings) that
+    :func:`displacement_sigma` accepts.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
     Returns
     -------
     graphs : list of networkx.Graph
@@ -622,19 +634,42 @@ def read_mobile(path: str | Path) -> tuple[list[nx.Graph], dict]:
     Raises
     ------
     InvalidNetworkError
-        Invalid JSON (with line and column), no ``graphs`` list, or a
-        malformed graph (named by its index).
+        The file cannot be read or decoded, is not valid JSON (with line and
+        column), is not an object with a ``graphs`` list, has an unknown key,
+        or holds a malformed graph (named by its key path,
+        ``graphs[2].nodes[0].pos``, in the message and in ``exc.param``).
+    InvalidParameterError
+        INS values that :func:`displacement_sigma` refuses (``exc.path`` set).
     """
-    path = Path(path)
-    doc = read_json(path)
+    source = str(path)
+    doc = read_json(path, error=InvalidNetworkError, limit=MAX_DATA_BYTES, what="mobile scenario")
     if not isinstance(doc, Mapping) or not isinstance(doc.get("graphs"), list):
         raise InvalidNetworkError(
-            f"{path}: a mobile scenario is a JSON object with a 'graphs' list of node-link graphs"
+            f"{source}: a mobile scenario is a JSON object with a 'graphs' list of node-link "
+            "graphs",
+            path=source,
+        )
+    unknown = [k for k in doc if k not in ("graphs", *_INS_KEYS)]
+    if unknown:
+        raise InvalidNetworkError(
+            f"{source}: unknown key {quote(unknown[0])} (a mobile scenario has the keys "
+            f"graphs, {', '.join(_INS_KEYS)})",
+            path=source,
+            param=str(unknown[0]),
         )
     graphs = [
-        network_from_data(g, source=f"{path}: graphs[{i}]") for i, g in enumerate(doc["graphs"])
+        network_from_data(g, source=source, prefix=f"graphs[{i}]")
+        for i, g in enumerate(doc["graphs"])
     ]
-    return graphs, {k: doc[k] for k in _INS_KEYS if k in doc}
+    ins = {k: doc[k] for k in _INS_KEYS if k in doc}
+    if ins:
+        try:
+            displacement_sigma(**ins)
+        except InvalidParameterError as exc:
+            raise InvalidParameterError(
+                f"{source}: {exc}", **{**exc.fields, "path": source}
+            ) from None
+    return graphs, ins
 
 
 def run_mobile(
@@ -675,8 +710,8 @@ def run_mobile(
         ins = {"sigma_ins": sigma_ins, "dt": dt, "sigma_displacement": sigma_displacement}
     try:
         sigma = displacement_sigma(**ins)
-    except InvalidParameterError as exc:
-        raise InvalidParameterError(f"{path}: {exc}") from None
+    except InvalidParameterError as exc:  # the file's values were checked by read_mobile
+        raise InvalidParameterError(f"{path}: {exc}", **{**exc.fields, "path": str(path)}) from None
     b = mobile_bounds(
         graphs,
         noise,

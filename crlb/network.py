@@ -6,21 +6,25 @@ measurement per directed edge).
 
 Node attributes
     ``pos``
-        Position, a tuple of 2 or 3 finite floats [m]. All agents share one
+        Position, a tuple of 2 or 3 finite numbers [m], each at most
+        ``1e15`` in magnitude (numbers only: not booleans, not numeric
+        strings such as ``"1.5"``). All agents share one
         dimension ``d`` (2 or 3), which is the estimation dimension. An anchor
         has dimension ``d``, or 3 when ``d == 2``: a satellite or a mast seen
         from a road. The agent is then taken at height 0 and the link
         contributes its horizontal gradient.
     ``anchor``
-        ``True`` for a node with a known position (default ``False``).
+        ``True`` for a node with a known position (default ``False``); a flag
+        is a bool (Python's or numpy's), never ``"false"``, 0 or 1.
 
 Edge attributes
     ``link_class``
-        Key of the link's noise model (default ``"default"``), e.g. ``"veh"``
+        Key of the link's noise model, a string (default ``"default"``), e.g. ``"veh"``
         and ``"sat"`` for the paper's ``F = g_veh F_G^veh + g_sat F_G^sat``.
     ``modality``
         ``"range"`` (default), ``"bearing"``, ``"elevation"`` or ``"rss"``
-        (see :mod:`crlb.measurements`); ``path_loss_exponent`` for RSS.
+        (see :mod:`crlb.measurements`); ``path_loss_exponent`` (a finite
+        number) for RSS.
 
 Graph attribute
     ``torus``
@@ -29,6 +33,16 @@ Graph attribute
         live on a torus; differences then use the minimum image, which removes
         the boundary effects the paper's scaling laws ignore. Only in-plane
         links wrap: a 3-D anchor linked to 2-D agents (a satellite) does not.
+        ``None`` or ``False``: no torus.
+
+Files
+    :func:`read_network` reads networkx's node-link JSON and checks every
+    part before building the graph (the rules of :mod:`crlb._lib.nodelink`):
+    unique node ids, edges between known nodes, no pair linked twice in a
+    simple graph (a repeated measurement needs ``"multigraph": true``), and
+    the attribute types above. Every problem is an :class:`InvalidNetworkError`
+    naming the file, the key path (``nodes[3].anchor``), the node and the
+    edge, as fields too.
 
 Ordering
     Agents are the graph's nodes in node order with the anchors removed
@@ -50,7 +64,6 @@ Examples
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
 from itertools import chain
@@ -61,8 +74,17 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from crlb._lib.files import MAX_DATA_BYTES, read_json
 from crlb._lib.jsonio import numpy_default
-from crlb._lib.jsonio import read_json as _read_json
+from crlb._lib.nodelink import (
+    MAX_COORDINATE,
+    anchor_flag,
+    edge_number,
+    graph_from_node_link,
+    position,
+    torus_sides,
+)
+from crlb._lib.quote import quote
 from crlb._lib.torus import min_image
 from crlb._lib.validate import integer, positive
 
@@ -80,18 +102,39 @@ __all__ = [
 ]
 
 
-def _is_anchor(data: Mapping) -> bool:
-    return bool(data.get("anchor", False))
+def _anchor_mask(G: nx.Graph) -> NDArray[np.bool_]:
+    """Which nodes are anchors, in node order; a non-bool ``anchor`` is an error naming the node."""
+    flags = [d.get("anchor", False) for d in G._node.values()]
+    if all(type(f) is bool for f in flags):  # the common case, at C speed
+        return np.array(flags, dtype=bool).reshape(len(flags))
+    for n, f in zip(G._node, flags):
+        try:
+            anchor_flag(f)
+        except InvalidNetworkError as exc:
+            raise InvalidNetworkError(f"node {n!r}: {exc}", node=n, param="anchor") from None
+    return np.array([bool(f) for f in flags], dtype=bool).reshape(len(flags))
 
 
 def agents(G: nx.Graph) -> list[Hashable]:
-    """Agent labels in the order used by every matrix and result (node order, anchors removed)."""
-    return [n for n, d in G.nodes(data=True) if not _is_anchor(d)]
+    """Agent labels in the order used by every matrix and result (node order, anchors removed).
+
+    Raises
+    ------
+    InvalidNetworkError
+        A node's ``anchor`` attribute is not a bool.
+    """
+    return [n for n, a in zip(G._node, _anchor_mask(G)) if not a]
 
 
 def anchors(G: nx.Graph) -> list[Hashable]:
-    """Anchor labels in node order."""
-    return [n for n, d in G.nodes(data=True) if _is_anchor(d)]
+    """Anchor labels in node order.
+
+    Raises
+    ------
+    InvalidNetworkError
+        A node's ``anchor`` attribute is not a bool.
+    """
+    return [n for n, a in zip(G._node, _anchor_mask(G)) if a]
 
 
 @dataclass(frozen=True)
@@ -142,20 +185,12 @@ class Links:
 
 def _positions(G: nx.Graph, nodes: list, anchor_mask: NDArray[np.bool_]):
     """Validated positions padded to the embedding dimension, and the agent dimension."""
-    raw = [data.get("pos") for _, data in G.nodes(data=True)]
-    try:  # fast path: every node has the same number of coordinates
-        P = np.array(raw, dtype=float)
-        uniform = P.ndim == 2 and P.shape[1] in (2, 3)
-    except (TypeError, ValueError):
-        uniform = False
-    if uniform:
-        bad = np.flatnonzero(~np.isfinite(P).all(axis=1))
+    raw = [data.get("pos") for data in G._node.values()]
+    P = _uniform_positions(raw)
+    if P is not None:
+        bad = np.flatnonzero(~(np.abs(P) <= MAX_COORDINATE).all(axis=1))  # NaN and inf too
         if bad.size:
-            raise InvalidNetworkError(
-                f"node {nodes[bad[0]]!r}: 'pos' is not finite: {raw[bad[0]]!r}",
-                node=nodes[bad[0]],
-                param="pos",
-            )
+            _one_position(nodes[bad[0]], raw[bad[0]])  # raises, with the reason
         return P, P.shape[1]
     arrays = [_one_position(n, p) for n, p in zip(nodes, raw)]
     dims = np.array([a.size for a in arrays])
@@ -181,34 +216,58 @@ def _positions(G: nx.Graph, nodes: list, anchor_mask: NDArray[np.bool_]):
     return P, dim
 
 
+def _uniform_positions(raw: list) -> NDArray[np.float64] | None:
+    """The positions as one (n, 2|3) array when all are sequences of numbers of one length.
+
+    None otherwise (then each is checked on its own). The types are checked
+    before numpy converts: ``np.array([[True, "1.5"]], dtype=float)`` would
+    give ``[[1.0, 1.5]]``.
+    """
+    try:
+        kinds = set(map(type, chain.from_iterable(raw)))
+    except TypeError:  # a missing pos (None), or one that is not a sequence
+        return None
+    if not all(k in _NUMBER_TYPES or _is_number_type(k) for k in kinds):
+        return None
+    try:
+        P = np.array(raw, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        return None
+    return P if P.ndim == 2 and P.shape[1] in (2, 3) else None
+
+
+_NUMBER_TYPES = {float, int, np.float64, np.int64}
+
+
+def _is_number_type(kind: type) -> bool:
+    return issubclass(kind, (int, float, np.integer, np.floating)) and not issubclass(
+        kind, (bool, np.bool_)
+    )
+
+
 def _one_position(n: Hashable, p) -> NDArray[np.float64]:
     if p is None:
         raise InvalidNetworkError(f"node {n!r} has no 'pos' attribute", node=n, param="pos")
     try:
-        arr = np.asarray(p, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise InvalidNetworkError(
-            f"node {n!r}: 'pos' must be 2 or 3 numbers, got {p!r}", node=n, param="pos"
-        ) from None
-    if arr.size not in (2, 3):
-        raise InvalidNetworkError(
-            f"node {n!r}: 'pos' must have 2 or 3 coordinates, got {arr.size}", node=n, param="pos"
-        )
-    if not np.all(np.isfinite(arr)):
-        raise InvalidNetworkError(f"node {n!r}: 'pos' is not finite: {p!r}", node=n, param="pos")
-    return arr
+        return np.array(position(p))
+    except InvalidNetworkError as exc:
+        raise InvalidNetworkError(f"node {n!r}: {exc}", node=n, param="pos") from None
 
 
 def _torus_box(G: nx.Graph, emb: int) -> NDArray[np.float64] | None:
-    box = G.graph.get("torus")
-    if box is None or box is False:
+    try:
+        sides = torus_sides(G.graph.get("torus"))
+    except InvalidNetworkError as exc:
+        raise InvalidNetworkError(str(exc), param="torus") from None
+    if sides is None:
         return None
-    box = np.atleast_1d(np.asarray(box, dtype=float))
+    box = np.atleast_1d(np.asarray(sides, dtype=float))
     if box.size == 1:
         box = np.repeat(box, emb)
-    if box.size not in (emb, 2) or np.any(np.isnan(box)) or np.any(box <= 0):
+    if box.size not in (emb, 2):
         raise InvalidNetworkError(
-            f"graph attribute 'torus' must be positive side length(s), got {G.graph['torus']!r}",
+            f"graph attribute 'torus' has {box.size} side lengths but the positions have "
+            f"{emb} coordinates (give one side, or one per axis)",
             param="torus",
         )
     return box
@@ -230,7 +289,7 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
         default_modalities() if modalities is None else {**default_modalities(), **modalities}
     )
     nodes = list(G.nodes)
-    anchor_mask = np.fromiter((_is_anchor(d) for _, d in G.nodes(data=True)), bool, len(nodes))
+    anchor_mask = _anchor_mask(G)
     if anchor_mask.all():
         raise InvalidNetworkError(
             "the graph has no agents (every node is an anchor, or it is empty)"
@@ -362,17 +421,15 @@ class _EdgeLabels:
 def _codes(values: list, what: str, labels) -> tuple[tuple, NDArray[np.intp]]:
     try:
         names = tuple(dict.fromkeys(values))
-    except TypeError:
-        for i, v in enumerate(values):
-            try:
-                hash(v)
-            except TypeError:
-                raise InvalidNetworkError(
-                    f"edge {labels[i]!r}: {what} must be a string, got {v!r}",
-                    edge=labels[i],
-                    param=what,
-                ) from None
-        raise
+    except TypeError:  # an unhashable value: not a string
+        names = (None,)
+    if not all(isinstance(n, str) for n in names):
+        i = next(i for i, v in enumerate(values) if not isinstance(v, str))
+        raise InvalidNetworkError(
+            f"edge {labels[i]!r}: {what} must be a string, got {quote(values[i])}",
+            edge=labels[i],
+            param=what,
+        )
     if len(names) <= 1:
         return names, np.zeros(len(values), dtype=np.intp)
     lookup = {n: i for i, n in enumerate(names)}
@@ -380,18 +437,10 @@ def _codes(values: list, what: str, labels) -> tuple[tuple, NDArray[np.intp]]:
 
 
 def _edge_float(data: Mapping, name: str, default: float, label) -> float:
-    value = data.get(name, default)
     try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InvalidNetworkError(
-            f"edge {label!r}: {name} must be a number, got {value!r}", edge=label, param=name
-        ) from None
-    if not math.isfinite(x):
-        raise InvalidNetworkError(
-            f"edge {label!r}: {name} must be finite, got {value!r}", edge=label, param=name
-        )
-    return x
+        return edge_number(name, data.get(name, default))
+    except InvalidNetworkError as exc:
+        raise InvalidNetworkError(f"edge {label!r}: {exc}", edge=label, param=name) from None
 
 
 def random_network(
@@ -440,7 +489,12 @@ def random_network(
     if dim not in (2, 3):
         raise InvalidParameterError(f"dim must be 2 or 3, got {dim!r}", param="dim")
     for name, value in (("radius", radius), ("size", size)):
-        positive(name, value, unit="m")
+        if positive(name, value, unit="m") > MAX_COORDINATE:
+            raise InvalidParameterError(
+                f"{name} must be at most {MAX_COORDINATE:g} [m] (the largest coordinate of a "
+                f"network), got {value!r}",
+                param=name,
+            )
     gen = np.random.default_rng(rng)
     n = n_agents + n_anchors
     pos = gen.uniform(0.0, size, size=(n, dim))
@@ -467,51 +521,79 @@ def write_network(G: nx.Graph, path: str | Path) -> None:
 def read_network(path: str | Path) -> nx.Graph:
     """Read a networkx node-link JSON file (``"edges"`` or the older ``"links"`` key).
 
+    Every part is checked before the graph is built (see "Files" in the module
+    notes); the file may be at most 512 MiB.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file, UTF-8 JSON as :func:`write_network` writes it.
+
+    Returns
+    -------
+    networkx.Graph
+        Or ``DiGraph``, ``MultiGraph``, ``MultiDiGraph`` as the file says;
+        ``pos`` as tuples of floats.
+
     Raises
     ------
     InvalidNetworkError
-        The file is not valid JSON (the message gives the line and column) or
-        not a node-link document.
+        The file cannot be read or decoded, is not valid JSON (``exc.line``
+        and ``exc.column`` set) or breaks a rule of the node-link format or
+        of the attributes: the message names the file, the key path and the
+        node or edge, and so do the fields ``path``, ``param``, ``node`` and
+        ``edge``.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "net.json"
+    >>> _ = p.write_text('{"nodes": [{"id": 0, "pos": [0, 0]}, {"id": 0, "pos": [5, 5]}], '
+    ...                  '"edges": []}')
+    >>> try:
+    ...     read_network(p)
+    ... except InvalidNetworkError as exc:
+    ...     print(exc.param, exc.node, "|", str(exc).split(": ", 2)[2])
+    nodes[1].id 0 | a second node with the id 0 (the first is nodes[0]); node ids must be unique
     """
-    path = Path(path)
-    return network_from_data(read_json(path), source=str(path))
+    data = read_json(path, error=InvalidNetworkError, limit=MAX_DATA_BYTES, what="network file")
+    return network_from_data(data, source=str(path))
 
 
-def read_json(path: str | Path):
-    """Parse a JSON file; errors name the file, line and column (or why it cannot be read).
+def network_from_data(data: Mapping, source: str = "<data>", *, prefix: str = "") -> nx.Graph:
+    """Build a graph from a node-link mapping, checking every part of it (as :func:`read_network`).
+
+    Parameters
+    ----------
+    data : mapping
+        A node-link document (``networkx.node_link_data`` output).
+    source : str, optional
+        The file it was read from, for messages and ``exc.path``; ``"<data>"``
+        for data given in Python.
+    prefix : str, optional
+        Key path of the document within that file (``"graphs[2]"``).
+
+    Returns
+    -------
+    networkx.Graph
 
     Raises
     ------
     InvalidNetworkError
-        With ``path`` (and ``line`` and ``column`` for invalid JSON) set.
+        See :func:`read_network`.
     """
-    return _read_json(path, error=InvalidNetworkError)
+    return graph_from_node_link(
+        data,
+        path=None if source == "<data>" else source,
+        prefix=prefix,
+        numeric_edge_keys=_NUMERIC_EDGE_KEYS,
+    )
 
 
-def network_from_data(data: Mapping, source: str = "<data>") -> nx.Graph:
-    """Build a graph from a node-link mapping; ``pos`` lists become tuples."""
-    path = None if source == "<data>" else source
-    if not isinstance(data, Mapping) or "nodes" not in data:
-        raise InvalidNetworkError(
-            f"{source}: not a networkx node-link document (no 'nodes' key)", path=path
-        )
-    edges_key = "edges" if "edges" in data else "links"
-    if edges_key not in data:
-        raise InvalidNetworkError(
-            f"{source}: node-link document has neither 'edges' nor 'links'", path=path
-        )
-    try:
-        G = nx.node_link_graph(data, edges=edges_key)
-    except (KeyError, TypeError, nx.NetworkXError) as exc:
-        raise InvalidNetworkError(
-            f"{source}: malformed node-link document: {exc!r}", path=path
-        ) from None
-    for _, d in G.nodes(data=True):
-        if isinstance(d.get("pos"), list):
-            d["pos"] = tuple(d["pos"])
-    if isinstance(G.graph.get("torus"), list):
-        G.graph["torus"] = tuple(G.graph["torus"])
-    return G
+#: Edge attributes that the default measurement models read as numbers.
+_NUMERIC_EDGE_KEYS = tuple(
+    sorted({k for model in default_modalities().values() for k in model.edge_params})
+)
 
 
 def component_report(links: Links) -> str:

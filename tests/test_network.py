@@ -194,7 +194,7 @@ def test_ring_road_wraps_in_plane_links_only():
 
 
 def test_missing_file_is_a_clear_error(tmp_path):
-    with pytest.raises(InvalidNetworkError, match=r"cannot read .*nope\.json"):
+    with pytest.raises(InvalidNetworkError, match=r"nope\.json: no such file"):
         read_network(tmp_path / "nope.json")
 
 
