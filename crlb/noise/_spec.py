@@ -22,6 +22,12 @@ A noise *file* maps link classes to specifications (TOML or JSON)::
 Errors name the key path (``veh.nlos.tau``) and, for files, the file, in the message and
 as the fields ``exc.param`` and ``exc.path`` (see :class:`crlb.errors.CrlbError`).
 
+Values follow crlb's one rule for types: numbers are JSON/TOML numbers
+(``sigma = "1.5"`` and ``sigma = true`` are errors), the type is a string.
+Specifications nest (``los_nlos`` and ``mixture`` hold specifications) at most
+:data:`MAX_NESTING` levels deep. A file is read as strict UTF-8, at most
+16 MiB (:mod:`crlb._lib.files`).
+
 The location is ``loc`` in every type, as in the models. Files written before
 the rename may give a Gaussian's location as ``mean``: it is still read, with a
 :class:`FutureWarning` asking for ``loc`` (giving both is an error).
@@ -34,17 +40,20 @@ ExGaussian(sigma=1.0, tau=5.0, loc=0.0)
 
 from __future__ import annotations
 
-import json
-import tomllib
 import warnings
 from collections.abc import Mapping
 from pathlib import Path
 
-from crlb.errors import CrlbError, InvalidParameterError
+from crlb._lib.files import parse_json, parse_toml, read_text, suffix
+from crlb._lib.quote import quote
+from crlb.errors import InvalidParameterError
 
 from ._models import ExGaussian, Gaussian, Mixture, NoiseModel, Uniform, los_nlos
 
-__all__ = ["load_noise_file", "noise_from_spec"]
+__all__ = ["MAX_NESTING", "load_noise_file", "noise_from_spec"]
+
+#: Deepest nesting of specifications (a mixture of mixtures of ...) accepted.
+MAX_NESTING = 16
 
 _KEYS = {
     "gaussian": ({"sigma"}, {"loc"}),
@@ -101,7 +110,7 @@ def noise_from_spec(spec: Mapping, where: str = "noise") -> NoiseModel:
     return _from_spec(spec, where, None)
 
 
-def _from_spec(spec: Mapping, key: str, path: str | None) -> NoiseModel:
+def _from_spec(spec: Mapping, key: str, path: str | None, depth: int = 0) -> NoiseModel:
     """The model of ``spec``, found at ``key`` (a key path) in the file ``path`` (or None)."""
     where = f"{path}: {key}" if path else key
 
@@ -109,11 +118,13 @@ def _from_spec(spec: Mapping, key: str, path: str | None) -> NoiseModel:
         return InvalidParameterError(message, param=param, path=path)
 
     if not isinstance(spec, Mapping):
-        raise error(f"{where}: expected a table with a 'type' key, got {spec!r}")
+        raise error(f"{where}: expected a table with a 'type' key, got {quote(spec)}")
+    if depth >= MAX_NESTING:
+        raise error(f"{where}: specifications nested more than {MAX_NESTING} levels deep")
     kind = spec.get("type")
-    if kind not in _KEYS:
+    if not isinstance(kind, str) or kind not in _KEYS:
         raise error(
-            f"{where}.type: unknown noise type {kind!r} (known: {', '.join(sorted(_KEYS))})",
+            f"{where}.type: unknown noise type {quote(kind)} (known: {', '.join(sorted(_KEYS))})",
             f"{key}.type",
         )
     if kind == "gaussian" and "mean" in spec:
@@ -123,15 +134,20 @@ def _from_spec(spec: Mapping, key: str, path: str | None) -> NoiseModel:
     if missing := required - keys:
         raise error(f"{where}: {kind} needs key(s) {', '.join(sorted(missing))}")
     if unknown := keys - required - optional:
-        raise error(f"{where}: unknown key(s) {', '.join(sorted(unknown))} for {kind}")
+        names = sorted(k if isinstance(k, str) and len(k) <= 40 else quote(k) for k in unknown)
+        raise error(f"{where}: unknown key(s) {', '.join(names)} for {kind}")
     parts: list[NoiseModel] = []  # the nested models, built first: their errors name themselves
     if kind == "los_nlos":
-        parts = [_from_spec(spec[k], f"{key}.{k}", path) for k in ("los", "nlos")]
+        parts = [_from_spec(spec[k], f"{key}.{k}", path, depth + 1) for k in ("los", "nlos")]
     elif kind == "mixture":
         comps = spec["components"]
         if not isinstance(comps, list):
-            raise error(f"{where}.components: expected a list, got {comps!r}", f"{key}.components")
-        parts = [_from_spec(c, f"{key}.components[{i}]", path) for i, c in enumerate(comps)]
+            raise error(
+                f"{where}.components: expected a list, got {quote(comps)}", f"{key}.components"
+            )
+        parts = [
+            _from_spec(c, f"{key}.components[{i}]", path, depth + 1) for i, c in enumerate(comps)
+        ]
     try:
         if kind == "gaussian":
             return Gaussian(spec["sigma"], loc=spec.get("loc", 0.0))
@@ -176,11 +192,10 @@ def load_noise_file(path: str | Path) -> dict[str, NoiseModel]:
 
     Raises
     ------
-    CrlbError
-        If the file cannot be read (``exc.path`` set).
     InvalidParameterError
-        If it is not valid TOML/JSON (``exc.path``, and ``exc.line`` and
-        ``exc.column`` for JSON), holds no link class, or a specification is
+        If the file cannot be read or is not UTF-8 text (``exc.path`` set), is
+        not valid TOML/JSON (``exc.path``, ``exc.line`` and ``exc.column``),
+        holds no link class, or a specification is
         invalid; the message names the file and the key path, and so do
         ``exc.path`` and ``exc.param`` (``"veh.nlos.tau"``).
 
@@ -193,27 +208,11 @@ def load_noise_file(path: str | Path) -> dict[str, NoiseModel]:
     ...     load_noise_file(f)
     {'sat': Gaussian(sigma=10.0, loc=0.0)}
     """
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise CrlbError(f"cannot read noise file {path}: {exc.strerror}", path=str(path)) from None
-    try:
-        data = json.loads(text) if path.suffix == ".json" else tomllib.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InvalidParameterError(
-            f"{path}: line {exc.lineno}: {exc.msg}",
-            path=str(path),
-            line=exc.lineno,
-            column=exc.colno,
-        ) from None
-    except tomllib.TOMLDecodeError as exc:  # the line and column are fields from Python 3.14 on
-        raise InvalidParameterError(
-            f"{path}: {exc}",
-            path=str(path),
-            line=getattr(exc, "lineno", None),
-            column=getattr(exc, "colno", None),
-        ) from None
+    text = read_text(path, what="noise file")
+    name = str(path)
+    data = parse_json(text, path=name) if suffix(path) == ".json" else parse_toml(text, path=name)
     if not isinstance(data, Mapping) or not data:
-        raise InvalidParameterError(f"{path}: expected a table of link classes", path=str(path))
-    return {str(cls): _from_spec(spec, str(cls), str(path)) for cls, spec in data.items()}
+        raise InvalidParameterError(
+            f"{name}: expected a table of link classes, got {quote(data)}", path=name
+        )
+    return {str(cls): _from_spec(spec, str(cls), name) for cls, spec in data.items()}

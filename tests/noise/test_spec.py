@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import pytest
 
-from crlb.errors import CrlbError, InvalidParameterError
+from crlb.errors import InvalidParameterError
 from crlb.noise import ExGaussian, Gaussian, Mixture, Uniform, load_noise_file, noise_from_spec
 
 G1 = {"type": "gaussian", "sigma": 1.0}
@@ -82,7 +82,9 @@ def test_a_file_error_names_the_file_and_the_key_path(tmp_path):
 def test_file_syntax_errors_carry_path_line_and_column(tmp_path):
     f = tmp_path / "noise.json"
     f.write_text('{"veh":\n  {"type": }}')
-    with pytest.raises(InvalidParameterError, match=r"noise\.json: line 2: Expecting value") as e:
+    with pytest.raises(
+        InvalidParameterError, match=r"noise\.json: line 2 column 12: Expecting"
+    ) as e:
         load_noise_file(f)
     assert (e.value.path, e.value.line, e.value.column) == (str(f), 2, 12)
     t = tmp_path / "noise.toml"
@@ -90,7 +92,7 @@ def test_file_syntax_errors_carry_path_line_and_column(tmp_path):
     with pytest.raises(InvalidParameterError, match=r"noise\.toml: ") as e:
         load_noise_file(t)
     assert e.value.path == str(t)
-    with pytest.raises(CrlbError, match="cannot read noise file") as e:
+    with pytest.raises(InvalidParameterError, match=r"nope\.toml: no such file") as e:
         load_noise_file(tmp_path / "nope.toml")
     assert e.value.path == str(tmp_path / "nope.toml")
     empty = tmp_path / "empty.toml"
