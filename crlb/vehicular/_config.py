@@ -21,7 +21,6 @@ Configuration file (TOML)::
 from __future__ import annotations
 
 import dataclasses
-import json
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -30,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from crlb._lib.files import parse_json, parse_toml, parse_yaml, read_text, suffix
+from crlb._lib.quote import quote
 from crlb._lib.validate import integer, real
 from crlb.errors import InvalidParameterError
 
@@ -101,24 +102,34 @@ class RunConfig:
 
     def __post_init__(self) -> None:
         if not isinstance(self.scenario, Scenario):
-            raise InvalidParameterError(f"scenario must be a Scenario, got {self.scenario!r}")
+            raise InvalidParameterError(
+                f"scenario must be a Scenario, got {quote(self.scenario)}", param="scenario"
+            )
         if not isinstance(self.filter, FilterSettings):
-            raise InvalidParameterError(f"filter must be FilterSettings, got {self.filter!r}")
+            raise InvalidParameterError(
+                f"filter must be FilterSettings, got {quote(self.filter)}", param="filter"
+            )
         s = self.seed
         if s is not None and (isinstance(s, bool) or not isinstance(s, (int, np.integer)) or s < 0):
-            raise InvalidParameterError(f"seed must be a non-negative integer or None, got {s!r}")
+            raise InvalidParameterError(
+                f"seed must be a non-negative integer or None, got {quote(s)}", param="seed"
+            )
         b = integer("burn_in", self.burn_in, minimum=0)
         if b >= self.scenario.n_steps:
             raise InvalidParameterError(
-                f"burn_in={b} leaves no step of scenario.n_steps={self.scenario.n_steps}"
+                f"burn_in={b} leaves no step of scenario.n_steps={self.scenario.n_steps}",
+                param="burn_in",
             )
         for name in ("baseline", "bounds", "keep_errors"):
             if not isinstance(getattr(self, name), bool):
-                raise InvalidParameterError(f"{name} must be true or false, got "
-                                            f"{getattr(self, name)!r}")  # fmt: skip
+                raise InvalidParameterError(
+                    f"{name} must be true or false, got {quote(getattr(self, name))}", param=name
+                )
         if self.progress is not None and not isinstance(self.progress, bool):
-            raise InvalidParameterError(f"progress must be true, false or None, got "
-                                        f"{self.progress!r}")  # fmt: skip
+            raise InvalidParameterError(
+                f"progress must be true, false or None, got {quote(self.progress)}",
+                param="progress",
+            )
         real("lost_error", self.lost_error, unit="m", minimum=0.0, allow_inf=True)
 
     def to_dict(self) -> dict:
@@ -174,12 +185,12 @@ def config_from_mapping(spec: Mapping, source: str = "config") -> RunConfig:
     crlb.errors.InvalidParameterError: config: scenario.alpha must be in [0, 1], got 1.5
     """
     if not isinstance(spec, Mapping):
-        raise InvalidParameterError(f"{source}: expected a table of settings, got {spec!r}")
+        raise InvalidParameterError(f"{source}: expected a table of settings, got {quote(spec)}")
     for key in spec:
         if key not in _TOP_KEYS:
             raise InvalidParameterError(
-                f"{source}: unknown key {key!r} (known: {', '.join(sorted(_TOP_KEYS))})",
-                param=key,
+                f"{source}: unknown key {quote(key)} (known: {', '.join(sorted(_TOP_KEYS))})",
+                param=str(key),
             )
     try:
         kw: dict[str, Any] = {k: v for k, v in spec.items() if k not in ("scenario", "filter")}
@@ -205,8 +216,18 @@ def load_config(path: str | Path) -> RunConfig:
     Raises
     ------
     InvalidParameterError
-        Unreadable or malformed file (with the parser's line and column), or
-        an invalid setting (with the key path and the file name).
+        Unreadable, undecodable (not UTF-8) or malformed file (with the
+        parser's line and column), or an invalid setting (with the key path
+        and the file name).
+
+    Notes
+    -----
+    The file is read by :mod:`crlb._lib.files` (strict UTF-8, at most 16 MiB).
+    YAML is read with PyYAML's safe loader: no tag builds a Python object,
+    and aliases (``*name``) and repeated keys are refused. Values follow
+    crlb's rule for types: numbers are numbers (``sigma_r = "2"`` is an
+    error), flags are booleans (``baseline = 1`` is an error). In YAML 1.1,
+    ``1e3`` without a decimal point is a string: write ``1.0e3``.
 
     Examples
     --------
@@ -218,47 +239,19 @@ def load_config(path: str | Path) -> RunConfig:
     >>> cfg.seed, cfg.scenario.sigma_r
     (3, 2.0)
     """
-    p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as exc:
+    name, kind = str(path), suffix(path)
+    parsers = {".toml": parse_toml, ".yaml": parse_yaml, ".yml": parse_yaml, ".json": parse_json}
+    if kind not in parsers:
         raise InvalidParameterError(
-            f"{p}: cannot read the configuration ({exc})", path=str(p)
-        ) from None
-    suffix = p.suffix.lower()
+            f"{name}: unknown configuration format {kind!r} (use .toml, .yaml or .json)",
+            path=name,
+        )
+    spec = parsers[kind](read_text(path, what="configuration file"), path=name)
     try:
-        if suffix == ".toml":
-            spec = tomllib.loads(text)
-        elif suffix in (".yaml", ".yml"):
-            try:
-                import yaml
-            except ImportError:
-                raise InvalidParameterError(
-                    f"{p}: reading YAML needs PyYAML (pip install pyyaml); use TOML instead",
-                    path=str(p),
-                ) from None
-            spec = yaml.safe_load(text)
-        elif suffix == ".json":
-            spec = json.loads(text)
-        else:
-            raise InvalidParameterError(
-                f"{p}: unknown configuration format {suffix!r} (use .toml, .yaml or .json)",
-                path=str(p),
-            )
-    except InvalidParameterError:
-        raise
-    except Exception as exc:  # the parsers' own errors carry line and column
-        raise InvalidParameterError(
-            f"{p}: {type(exc).__name__}: {exc}",
-            path=str(p),
-            line=getattr(exc, "lineno", None),  # JSON (and TOML from Python 3.14)
-            column=getattr(exc, "colno", None),
-        ) from None
-    try:
-        return config_from_mapping({} if spec is None else spec, source=str(p))
+        return config_from_mapping({} if spec is None else spec, source=name)
     except InvalidParameterError as exc:  # name the file (an almanac it names keeps its own)
         if exc.path is None:
-            exc.path = str(p)
+            exc.path = name
         raise
 
 
@@ -293,7 +286,9 @@ def as_config(config: RunConfig | Mapping | str | Path | None) -> RunConfig:
         return config_from_mapping(config)
     if isinstance(config, (str, Path)):
         return load_config(config)
-    raise InvalidParameterError(f"config must be a RunConfig, a mapping or a path, got {config!r}")
+    raise InvalidParameterError(
+        f"config must be a RunConfig, a mapping or a path, got {quote(config)}", param="config"
+    )
 
 
 def parse_overrides(items: Sequence[str]) -> dict:
@@ -328,7 +323,7 @@ def parse_overrides(items: Sequence[str]) -> dict:
         key, sep, text = item.partition("=")
         key = key.strip()
         if not sep or not key:
-            raise InvalidParameterError(f"override {item!r}: expected KEY=VALUE (e.g. seed=3)")
+            raise InvalidParameterError(f"override {quote(item)}: expected KEY=VALUE (e.g. seed=3)")
         try:
             value = tomllib.loads(f"v = {text.strip()}")["v"]
         except tomllib.TOMLDecodeError:
@@ -338,7 +333,7 @@ def parse_overrides(items: Sequence[str]) -> dict:
         for h in heads:
             node = node.setdefault(h, {})
             if not isinstance(node, dict):
-                raise InvalidParameterError(f"override {item!r}: {h!r} is not a table")
+                raise InvalidParameterError(f"override {quote(item)}: {quote(h)} is not a table")
         node[last] = value
     return out
 
@@ -424,6 +419,6 @@ def config_from_params(params: Mapping[str, Any], seed: int | None = 0) -> RunCo
         else:
             known = sorted(_SWEEP_PARAMETERS)
             raise InvalidParameterError(
-                f"unknown sweep parameter {key!r} (known: {', '.join(known)})"
+                f"unknown sweep parameter {quote(key)} (known: {', '.join(known)})"
             )
     return config_from_mapping({**top, "scenario": scn, "filter": flt}, source="params")

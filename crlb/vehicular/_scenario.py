@@ -116,8 +116,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crlb._lib.frozen import freeze_arrays
+from crlb._lib.quote import quote
 from crlb._lib.torus import min_image
-from crlb._lib.validate import fraction, integer, real
+from crlb._lib.validate import degrees, fraction, integer, is_real, mask_range, real
 from crlb.errors import InvalidParameterError
 from crlb.gnss import (
     PAPER_TOW,
@@ -287,29 +288,17 @@ class Scenario:
         if dirs is None:
             half = (self.n_lanes + 1) // 2
             dirs = tuple([1] * half + [-1] * (self.n_lanes - half))
-        dirs = tuple(dirs)
-        if len(dirs) != self.n_lanes or any(d not in (1, -1) for d in dirs):
+        dirs = tuple(dirs) if isinstance(dirs, (tuple, list, np.ndarray)) else (dirs,)
+        if len(dirs) != self.n_lanes or any(not is_real(d) or d not in (1, -1) for d in dirs):
             raise InvalidParameterError(
-                f"lane_directions must be {self.n_lanes} values of +1 or -1, got {dirs!r}",
+                f"lane_directions must be {self.n_lanes} values of +1 or -1, got {quote(dirs)}",
                 param="lane_directions",
             )
         s(self, "lane_directions", tuple(int(d) for d in dirs))
-        try:
-            lo, hi = (float(v) for v in self.mask_deg)
-        except (TypeError, ValueError):
-            raise InvalidParameterError(
-                f"mask_deg must be two angles (low, high) [deg], got {self.mask_deg!r}",
-                param="mask_deg",
-            ) from None
-        if not (-90.0 <= lo <= hi <= 90.0):
-            raise InvalidParameterError(
-                f"mask_deg must satisfy -90 <= low <= high <= 90 [deg], got {self.mask_deg!r}",
-                param="mask_deg",
-            )
-        s(self, "mask_deg", (lo, hi))
+        s(self, "mask_deg", mask_range("mask_deg", self.mask_deg))
         s(self, "tow", real("tow", self.tow, unit="s"))
-        s(self, "lat", real("lat", self.lat, unit="deg", minimum=-90.0, strict=False))
-        s(self, "lon", real("lon", self.lon, unit="deg"))
+        s(self, "lat", float(degrees("lat", self.lat, -90.0, 90.0)))
+        s(self, "lon", float(degrees("lon", self.lon, -180.0, 360.0, high_open=True)))
         if self.week is not None:
             s(self, "week", integer("week", self.week, minimum=0))
         try:
@@ -368,15 +357,25 @@ def _resolve_constellation(spec, week: int | None) -> tuple[tuple[Almanac, int],
     out = []
     for item in items:
         if isinstance(item, Almanac):
+            if len(item) == 0:
+                raise InvalidParameterError(
+                    f"constellation: the almanac {quote(item.name)} has no satellite",
+                    param="constellation",
+                )
             out.append((item, int(item.week[0]) if week is None else week))
         elif isinstance(item, (str, Path)) and str(item).lower() in _NOMINAL:
             w = PAPER_WEEK if week is None else week
             out.append((_NOMINAL[str(item).lower()](week=w), w))
         elif isinstance(item, (str, Path)):
             path = Path(item)
-            if not path.is_file():
+            try:
+                is_file = path.is_file()
+            except (OSError, ValueError):  # a name too long, a NUL byte in it
+                is_file = False
+            if not is_file:
                 raise InvalidParameterError(
-                    f"constellation: {str(item)!r} is neither 'gps', 'galileo' nor an almanac file",
+                    f"constellation: {quote(str(item))} is neither 'gps', 'galileo' nor an "
+                    "almanac file",
                     param="constellation",
                 )
             alm = read_yuma(path)  # AlmanacFormatError names the file and line
@@ -384,7 +383,7 @@ def _resolve_constellation(spec, week: int | None) -> tuple[tuple[Almanac, int],
         else:
             raise InvalidParameterError(
                 f"constellation entries must be 'gps', 'galileo', a YUMA file path or an "
-                f"Almanac, got {item!r}",
+                f"Almanac, got {quote(item)}",
                 param="constellation",
             )
     if not out:
@@ -425,13 +424,16 @@ def scenario_from_mapping(spec: Mapping, where: str = "scenario") -> Scenario:
 
 def _dataclass_from_mapping(cls, spec: Mapping, where: str):
     if not isinstance(spec, Mapping):
-        raise InvalidParameterError(f"{where}: expected a table of settings, got {spec!r}")
+        raise InvalidParameterError(
+            f"{where}: expected a table of settings, got {quote(spec)}", param=where
+        )
     known = {f.name: f for f in dataclasses.fields(cls) if f.init}
     for key in spec:
         if key not in known:
+            name = key if isinstance(key, str) and len(key) <= 40 else quote(key)
             raise InvalidParameterError(
-                f"{where}.{key}: unknown key (known: {', '.join(sorted(known))})",
-                param=f"{where}.{key}",
+                f"{where}.{name}: unknown key (known: {', '.join(sorted(known))})",
+                param=f"{where}.{name}",
             )
     kw = {}
     for key, value in spec.items():

@@ -79,9 +79,9 @@ def test_load_config_names_the_file(tmp_path):
     assert fields(e.value) == {"param": "scenario.alpha", "path": str(cfg)}
     bad = tmp_path / "run.json"
     bad.write_text('{"scenario":\n  {"alpha": }}')
-    with pytest.raises(InvalidParameterError, match=r"run\.json: JSONDecodeError: ") as e:
+    with pytest.raises(InvalidParameterError, match=r"run\.json: line 2 column 13: Expecting") as e:
         load_config(bad)
     assert fields(e.value) == {"path": str(bad), "line": 2, "column": 13}
-    with pytest.raises(InvalidParameterError, match="cannot read the configuration") as e:
+    with pytest.raises(InvalidParameterError, match=r"nope\.toml: no such file") as e:
         load_config(tmp_path / "nope.toml")
     assert fields(e.value) == {"path": str(tmp_path / "nope.toml")}
