@@ -30,13 +30,39 @@ def _add_sky_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--tow", type=float, default=568800.0, help="GPS time of week [s] (paper: 568800)"
     )
-    p.add_argument("--lat", type=float, default=0.0, help="receiver latitude [deg] (default 0)")
-    p.add_argument("--lon", type=float, default=0.0, help="receiver longitude [deg] (default 0)")
+    p.add_argument(
+        "--lat", type=float, default=0.0, help="receiver latitude [deg], in [-90, 90] (default 0)"
+    )
+    p.add_argument(
+        "--lon",
+        type=float,
+        default=0.0,
+        help="receiver longitude [deg], in [-180, 360) (default 0)",
+    )
+
+
+def _check_receiver(args: argparse.Namespace) -> None:
+    """Refuse an impossible receiver or time before any work (the library checks them too)."""
+    from crlb._lib.validate import degrees, real
+    from crlb.errors import InvalidParameterError
+
+    degrees("--lat", args.lat, -90.0, 90.0)
+    degrees("--lon", args.lon, -180.0, 360.0, high_open=True)
+    real("--tow", args.tow, unit="s")
+    if args.week is not None and not 0 <= args.week <= 65535:
+        raise InvalidParameterError(
+            f"--week must be a GPS week in [0, 65535], got {args.week}", param="--week"
+        )
+    if getattr(args, "mask_range", None) is not None:
+        from crlb._lib.validate import mask_range
+
+        mask_range("--mask-range", args.mask_range)
 
 
 def _almanac_and_week(args: argparse.Namespace):
     from crlb.gnss import PAPER_WEEK, gps_nominal, read_yuma
 
+    _check_receiver(args)
     if args.almanac:
         alm = read_yuma(args.almanac, week_rollover=args.week_rollover)
         week = args.week if args.week is not None else int(alm.week[0])
@@ -54,7 +80,8 @@ def add_sky(p: argparse.ArgumentParser) -> None:
         nargs=2,
         default=[55.0, 85.0],
         metavar=("LO", "HI"),
-        help="elevation mask drawn uniformly in [LO, HI] deg (paper: 55 85)",
+        help="elevation mask drawn uniformly in [LO, HI] deg, -90 <= LO <= HI <= 90 "
+        "(paper: 55 85; LO = HI: a fixed mask)",
     )
     p.add_argument("--json", action="store_true", help="machine-readable output")
 

@@ -76,10 +76,11 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.files import read_text
 from crlb._lib.frozen import freeze_arrays
+from crlb._lib.quote import quote
+from crlb._lib.validate import integer
 from crlb.errors import AlmanacFormatError, InvalidParameterError
-
-from ._time import SECONDS_PER_WEEK
 
 __all__ = [
     "Almanac",
@@ -93,12 +94,84 @@ _FLOAT_FIELDS = ("e", "toa", "i", "omega_dot", "sqrt_a", "omega0", "omega", "m0"
 _INT_FIELDS = ("prn", "health", "week")
 
 
-def _column(values: ArrayLike, dtype: type, name: str) -> NDArray:
-    """A copy of ``values`` as a 1-D array of ``dtype`` (frozen with the rest in __post_init__)."""
-    arr = np.array(values, dtype=dtype, ndmin=1)
-    if arr.ndim != 1:
-        raise InvalidParameterError(f"Almanac.{name} must be 1-D, got shape {arr.shape}")
-    return arr
+_TWO_PI = 2.0 * np.pi
+_ANGLE = _TWO_PI * (1.0 + 1e-9)  # files print rounded values: 6.2831853072 > 2 pi
+
+# field -> (low, high, low included, high included, the domain in words). The values are
+# physical limits, wide enough for any real almanac: an orbit's semi-major axis lies between
+# the Earth's polar radius (sqrt 2521.3) and 1e10 m, no Earth orbit precesses faster than
+# about 2e-6 rad/s (J2 at the surface), and navigation clocks are corrected by well under 1 s.
+_RANGES: dict[str, tuple[float, float, bool, bool, str]] = {
+    "prn": (0, 65535, True, True, "[0, 65535]"),
+    "health": (0, 65535, True, True, "[0, 65535]"),
+    "week": (0, 65535, True, True, "[0, 65535]"),
+    "e": (0.0, 1.0, True, False, "[0, 1)"),
+    "toa": (0.0, 604800.0, True, False, "[0, 604800) s"),
+    "i": (0.0, np.pi, True, True, "[0, pi] rad"),
+    "omega_dot": (-1e-4, 1e-4, True, True, "[-1e-4, 1e-4] rad/s"),
+    "sqrt_a": (2521.3, 1e5, True, True, "[2521.3, 1e5] m^0.5"),
+    "omega0": (-_ANGLE, _ANGLE, True, True, "[-2 pi, 2 pi] rad"),
+    "omega": (-_ANGLE, _ANGLE, True, True, "[-2 pi, 2 pi] rad"),
+    "m0": (-_ANGLE, _ANGLE, True, True, "[-2 pi, 2 pi] rad"),
+    "af0": (-1.0, 1.0, True, True, "[-1, 1] s"),
+    "af1": (-1e-6, 1e-6, True, True, "[-1e-6, 1e-6] s/s"),
+}
+
+
+def _in_range(name: str, value) -> NDArray[np.bool_]:
+    """Which entries of ``value`` lie in the domain of field ``name`` (NaN never does)."""
+    low, high, low_in, high_in, _ = _RANGES[name]
+    x = np.asarray(value)
+    above = x >= low if low_in else x > low
+    below = x <= high if high_in else x < high
+    return above & below
+
+
+def _outside(name: str, value, verb: str) -> str:
+    """Why ``value`` is out of the domain of ``name``, in the words of the older messages."""
+    if name == "week" and value < 0:
+        return f"{verb} negative"
+    if name == "sqrt_a" and value <= 0:
+        return f"{verb} not positive"
+    return f"{verb} outside {_RANGES[name][4]}"
+
+
+def _column(values: ArrayLike, name: str) -> NDArray:
+    """A copy of ``values`` as a 1-D array of the field's type (frozen later in __post_init__).
+
+    Numbers only: booleans, strings (even ``"0.5"``) and objects are refused;
+    an integer field accepts floats only when they are integers.
+    """
+    try:
+        raw = np.array(values, ndmin=1)
+    except (TypeError, ValueError):
+        raise InvalidParameterError(
+            f"Almanac.{name} must be a 1-D array of numbers, got {quote(values)}",
+            param=name,
+        ) from None
+    if raw.ndim != 1:
+        raise InvalidParameterError(
+            f"Almanac.{name} must be 1-D, got shape {raw.shape}", param=name
+        )
+    if raw.dtype.kind not in "iuf":
+        raise InvalidParameterError(
+            f"Almanac.{name} must hold numbers (of at most 64 bits), got {quote(raw.tolist())}",
+            param=name,
+        )
+    if name not in _INT_FIELDS:
+        return raw.astype(np.float64)
+    if raw.dtype.kind == "f" and not np.all(
+        np.isfinite(raw) & (raw == np.round(raw)) & (np.abs(raw) < 2.0**62)
+    ):
+        raise InvalidParameterError(
+            f"Almanac.{name} must hold integers, got {quote(raw.tolist())}", param=name
+        )
+    if raw.dtype.kind == "u" and np.any(raw > np.iinfo(np.int64).max):
+        raise InvalidParameterError(
+            f"Almanac.{name} must hold integers in {_RANGES[name][4]}, got {quote(raw.tolist())}",
+            param=name,
+        )
+    return raw.astype(np.int64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,8 +217,13 @@ class Almanac:
     Raises
     ------
     InvalidParameterError
-        On arrays of unequal length, a non-finite element, ``e`` outside
-        [0, 1), ``sqrt_a <= 0``, ``toa`` outside [0, 604800) or a duplicated PRN.
+        On arrays of unequal length, an element that is not a number (a bool
+        or a string is not), is not finite or lies outside its physical
+        domain (``e`` in [0, 1), ``toa`` in [0, 604800) s, ``i`` in [0, pi],
+        the other angles in [-2 pi, 2 pi] rad, ``omega_dot`` within 1e-4
+        rad/s, ``sqrt_a`` in [2521.3, 1e5] m^0.5, ``af0`` within 1 s, ``af1``
+        within 1e-6 s/s, ``prn``, ``health`` and ``week`` in [0, 65535]), or a
+        duplicated PRN.
 
     Examples
     --------
@@ -179,38 +257,29 @@ class Almanac:
         for name in ("af0", "af1"):
             if getattr(self, name) is None:
                 object.__setattr__(self, name, np.zeros(n))
-        for name in _INT_FIELDS:
-            raw = np.atleast_1d(np.asarray(getattr(self, name)))
-            if raw.dtype.kind == "f":
-                if not np.all(np.isfinite(raw)) or np.any(raw != np.round(raw)):
-                    raise InvalidParameterError(
-                        f"Almanac.{name} must hold integers, got {raw.tolist()}"
-                    )
-            object.__setattr__(self, name, _column(raw, np.int64, name))
-        for name in _FLOAT_FIELDS:
-            object.__setattr__(self, name, _column(getattr(self, name), np.float64, name))
+        for name in (*_INT_FIELDS, *_FLOAT_FIELDS):
+            object.__setattr__(self, name, _column(getattr(self, name), name))
         for name in (*_INT_FIELDS, *_FLOAT_FIELDS):
             if len(getattr(self, name)) != n:
                 raise InvalidParameterError(
                     f"Almanac.{name} has {len(getattr(self, name))} entries, "
-                    f"expected {n} (one per satellite, as in Almanac.prn)"
+                    f"expected {n} (one per satellite, as in Almanac.prn)",
+                    param=name,
                 )
         for name in _FLOAT_FIELDS:
             bad = np.flatnonzero(~np.isfinite(getattr(self, name)))
             if bad.size:
                 self._reject(name, bad, "is not finite")
-        self._reject("e", np.flatnonzero((self.e < 0) | (self.e >= 1)), "is outside [0, 1)")
-        self._reject("sqrt_a", np.flatnonzero(self.sqrt_a <= 0), "is not positive")
-        self._reject(
-            "toa",
-            np.flatnonzero((self.toa < 0) | (self.toa >= SECONDS_PER_WEEK)),
-            "is outside [0, 604800) s",
-        )
-        self._reject("week", np.flatnonzero(self.week < 0), "is negative")
+        for name in ("prn", *_FLOAT_FIELDS, "health", "week"):
+            bad = np.flatnonzero(~_in_range(name, getattr(self, name)))
+            if bad.size:
+                self._reject(name, bad, _outside(name, getattr(self, name)[bad[0]], "is"))
         values, counts = np.unique(self.prn, return_counts=True)
         if np.any(counts > 1):
             raise InvalidParameterError(
-                f"Almanac {self.name!r}: duplicated PRN(s) {values[counts > 1].tolist()}"
+                f"Almanac {quote(self.name)}: duplicated PRN(s) "
+                f"{quote(values[counts > 1].tolist())}",
+                param="prn",
             )
         if self.labels is None:
             object.__setattr__(self, "labels", tuple(f"PRN {p:02d}" for p in self.prn))
@@ -226,9 +295,10 @@ class Almanac:
     def _reject(self, name: str, bad: NDArray, what: str) -> None:
         if bad.size:
             k = int(bad[0])
-            value = getattr(self, name)[k]
+            value = getattr(self, name)[k].item()
             raise InvalidParameterError(
-                f"Almanac {self.name!r}: {name}={value!r} of PRN {int(self.prn[k])} {what}"
+                f"Almanac {quote(self.name)}: {name}={value!r} of PRN {int(self.prn[k])} {what}",
+                param=name,
             )
 
     def __len__(self) -> int:
@@ -303,15 +373,30 @@ _LABEL = {fld: label for fld, label in _KEYS.values()}
 _REQUIRED = tuple(dict.fromkeys(fld for fld, _ in _KEYS.values()))
 
 
+def _file_error(problem: str, *, path: str, line: int | None = None, column: int | None = None):
+    """The almanac's error for a file that cannot be read or decoded."""
+    return AlmanacFormatError(path, line, problem, column=column)
+
+
 def _source_text(source: str | Path) -> tuple[str, str]:
     if isinstance(source, Path) or (isinstance(source, str) and "\n" not in source):
-        path = Path(source)
-        return str(path), path.read_text(encoding="ascii", errors="replace")
+        return str(source), read_text(source, error=_file_error, what="almanac")
     if isinstance(source, str):
         return "<text>", source
     raise InvalidParameterError(
-        f"source must be a path or the text of a YUMA file, got {type(source).__name__}"
+        f"source must be a path or the text of a YUMA file, got {type(source).__name__}",
+        param="source",
     )
+
+
+def _week_parameter(name: str, value, high: int) -> int:
+    """``week_rollover`` (at most 63: 65536 weeks) or ``reference_week`` as a checked int."""
+    w = integer(name, value, minimum=0)
+    if w > high:
+        raise InvalidParameterError(
+            f"{name} must be an integer in [0, {high}], got {quote(value)}", param=name
+        )
+    return w
 
 
 def _resolve_week(
@@ -374,9 +459,13 @@ def read_yuma(
         For an empty file, a malformed header, a line that is neither a header
         nor ``key: value``, an unknown key, a duplicated field, an unparsable
         number, a record with missing fields (e.g. truncated), a value out of
-        range or a duplicated PRN. The message names the file and the line.
+        its physical range (see :class:`Almanac`) or a duplicated PRN; also a
+        file that cannot be read or is not UTF-8 text (at most 16 MiB). The
+        message names the file and the line, and quotes at most about 80
+        characters of the input.
     InvalidParameterError
-        If both ``week_rollover`` and ``reference_week`` are given.
+        If both ``week_rollover`` and ``reference_week`` are given, or one is
+        not an integer in its range ([0, 63] rollovers, week [0, 65535]).
 
     Notes
     -----
@@ -397,10 +486,10 @@ def read_yuma(
         raise InvalidParameterError(
             f"give week_rollover ({week_rollover}) or reference_week ({reference_week}), not both"
         )
-    if week_rollover is not None and (int(week_rollover) != week_rollover or week_rollover < 0):
-        raise InvalidParameterError(
-            f"week_rollover must be a non-negative integer, got {week_rollover!r}"
-        )
+    if week_rollover is not None:
+        week_rollover = _week_parameter("week_rollover", week_rollover, 63)
+    if reference_week is not None:
+        reference_week = _week_parameter("reference_week", reference_week, 65535)
     src, text = _source_text(source)
     records: list[tuple[int, str, dict[str, tuple[float | int, int]]]] = []
     current: dict[str, tuple[float | int, int]] | None = None
@@ -416,30 +505,30 @@ def read_yuma(
                 raise AlmanacFormatError(
                     src,
                     lineno,
-                    f"malformed record header {line!r}; expected "
+                    f"malformed record header {quote(line)}; expected "
                     "'******** Week N almanac for PRN-xx ********'",
                 )
             if current is not None:
                 _check_complete(src, records[-1][0], previous_line, records[-1][1], current)
             current = {}
-            records.append((lineno, f"{m['kind'].upper()}-{m['id']}", current))
+            records.append((lineno, f"{m['kind'].upper()}-{quote(m['id'])[1:-1]}", current))
             continue
         m = _FIELD.match(line)
         if m is None:
             raise AlmanacFormatError(
-                src, lineno, f"expected 'key: value' or a record header, got {line!r}"
+                src, lineno, f"expected 'key: value' or a record header, got {quote(line)}"
             )
         key = re.sub(r"\s+", "", m["key"]).lower()
         if key not in _KEYS:
             raise AlmanacFormatError(
                 src,
                 lineno,
-                f"unknown key {m['key'].strip()!r}; expected one of "
+                f"unknown key {quote(m['key'].strip())}; expected one of "
                 + ", ".join(repr(lbl) for lbl in dict.fromkeys(_LABEL.values())),
             )
         if current is None:
             raise AlmanacFormatError(
-                src, lineno, f"field {m['key'].strip()!r} before the first record header"
+                src, lineno, f"field {quote(m['key'].strip())} before the first record header"
             )
         fld, label = _KEYS[key]
         if fld in current:
@@ -483,13 +572,16 @@ def _parse_value(src: str, lineno: int, fld: str, label: str, value: str) -> flo
     if not value:
         raise AlmanacFormatError(src, lineno, f"missing value for {label!r}")
     if fld in _INT_FIELDS:
-        if _INT.fullmatch(value) is None:
+        if _INT.fullmatch(value) is None or len(value) > 20:  # 20 digits: beyond any range
+            what = "an integer" if len(value) <= 20 else f"an integer in {_RANGES[fld][4]}"
             raise AlmanacFormatError(
-                src, lineno, f"expected an integer for {label!r}, got {value!r}"
+                src, lineno, f"expected {what} for {label!r}, got {quote(value)}"
             )
         return int(value)
     if _FLOAT.fullmatch(value) is None:
-        raise AlmanacFormatError(src, lineno, f"expected a number for {label!r}, got {value!r}")
+        raise AlmanacFormatError(
+            src, lineno, f"expected a number for {label!r}, got {quote(value)}"
+        )
     return float(value)
 
 
@@ -505,18 +597,14 @@ def _check_complete(src: str, header_line: int, end_line: int, ident: str, rec: 
 
 
 def _check_ranges(src: str, rec: dict) -> None:
-    checks = (
-        ("e", lambda v: 0 <= v < 1, "in [0, 1)"),
-        ("sqrt_a", lambda v: v > 0, "positive"),
-        ("toa", lambda v: 0 <= v < SECONDS_PER_WEEK, "in [0, 604800)"),
-        ("week", lambda v: v >= 0, "non-negative"),
-        ("health", lambda v: v >= 0, "non-negative"),
-    )
-    for fld, ok, what in checks:
+    for fld in _REQUIRED:
         value, lineno = rec[fld]
-        if not ok(value):
+        if not _in_range(fld, value):
+            what = f"in {_RANGES[fld][4]}"
+            if fld == "sqrt_a" and value <= 0:
+                what = "positive"
             raise AlmanacFormatError(
-                src, lineno, f"{_LABEL[fld]!r} = {value!r}; expected a value {what}"
+                src, lineno, f"{_LABEL[fld]!r} = {quote(value)}; expected a value {what}"
             )
 
 

@@ -21,6 +21,8 @@ import datetime as _dt
 import numpy as np
 from numpy.typing import NDArray
 
+from crlb._lib.quote import quote
+from crlb._lib.validate import is_real, real
 from crlb.errors import InvalidParameterError
 
 from ._almanac import Almanac
@@ -59,11 +61,13 @@ def _resolve_epoch(
         if toa is not None:
             raise InvalidParameterError(f"toa={toa!r} given without week")
         return default
-    if int(week) != week or week < 0:
-        raise InvalidParameterError(f"week must be a non-negative integer, got {week!r}")
-    toa = 0.0 if toa is None else float(toa)
+    if not (is_real(week) and float(week).is_integer() and 0 <= week <= 65535):
+        raise InvalidParameterError(
+            f"week must be a non-negative integer (at most 65535), got {quote(week)}", param="week"
+        )
+    toa = 0.0 if toa is None else real("toa", toa, unit="s")
     if not 0.0 <= toa < SECONDS_PER_WEEK:
-        raise InvalidParameterError(f"toa must be in [0, 604800) s, got {toa!r}")
+        raise InvalidParameterError(f"toa must be in [0, 604800) s, got {toa!r}", param="toa")
     return int(week), toa
 
 

@@ -1,7 +1,10 @@
 """Receiver geometry on the WGS 84 ellipsoid: geodetic to ECEF to east-north-up to az/el.
 
 Latitude and longitude are geodetic, in degrees (the user-facing convention of
-geodesy); heights above the ellipsoid and coordinates in metres; azimuth
+geodesy): latitude in [-90, 90], longitude in [-180, 360) (east longitude in
+either convention); anything else, or a non-finite value, is an
+:class:`~crlb.errors.InvalidParameterError`. Heights above the ellipsoid and
+coordinates are in metres; azimuth
 (clockwise from north, in [0, 2 pi)) and elevation are returned in radians,
 ready for trigonometry.
 
@@ -17,11 +20,22 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.validate import degrees, real_array
+
 __all__ = ["WGS84_A", "WGS84_F", "ecef_to_enu", "enu_to_az_el", "geodetic_to_ecef"]
 
 #: WGS 84 semi-major axis [m] and flattening (NIMA TR8350.2).
 WGS84_A = 6378137.0
 WGS84_F = 1.0 / 298.257223563
+
+
+def _geodetic(lat: ArrayLike, lon: ArrayLike, height: ArrayLike) -> tuple[NDArray, ...]:
+    """Checked latitude, longitude [deg] and height [m] as float arrays."""
+    return (
+        degrees("lat", lat, -90.0, 90.0),
+        degrees("lon", lon, -180.0, 360.0, high_open=True),
+        real_array("height", height, unit="m"),
+    )
 
 
 def geodetic_to_ecef(lat: ArrayLike, lon: ArrayLike, height: ArrayLike = 0.0) -> NDArray:
@@ -39,6 +53,12 @@ def geodetic_to_ecef(lat: ArrayLike, lon: ArrayLike, height: ArrayLike = 0.0) ->
     ndarray, shape ``broadcast(lat, lon, height).shape + (3,)``
         ECEF position [m].
 
+    Raises
+    ------
+    InvalidParameterError
+        A latitude outside [-90, 90], a longitude outside [-180, 360), or a
+        value that is not a finite number.
+
     Notes
     -----
     :math:`N = a/\\sqrt{1 - e^2\\sin^2\\varphi}`,
@@ -50,9 +70,8 @@ def geodetic_to_ecef(lat: ArrayLike, lon: ArrayLike, height: ArrayLike = 0.0) ->
     >>> geodetic_to_ecef(0.0, 0.0).tolist()
     [6378137.0, 0.0, 0.0]
     """
-    phi = np.radians(np.asarray(lat, dtype=np.float64))
-    lam = np.radians(np.asarray(lon, dtype=np.float64))
-    h = np.asarray(height, dtype=np.float64)
+    lat, lon, h = _geodetic(lat, lon, height)
+    phi, lam = np.radians(lat), np.radians(lon)
     e2 = WGS84_F * (2.0 - WGS84_F)
     n = WGS84_A / np.sqrt(1.0 - e2 * np.sin(phi) ** 2)
     return np.stack(
@@ -84,6 +103,11 @@ def ecef_to_enu(
     ndarray, shape (..., 3)
         (east, north, up) [m] of ``points - receiver``.
 
+    Raises
+    ------
+    InvalidParameterError
+        For the receiver as in :func:`geodetic_to_ecef`.
+
     Notes
     -----
     With d = point - receiver: east = -sin(lon) dx + cos(lon) dy;
@@ -96,6 +120,7 @@ def ecef_to_enu(
     >>> ecef_to_enu([6378137.0 + 10.0, 2.0, 3.0], 0.0, 0.0).tolist()
     [2.0, 3.0, 10.0]
     """
+    lat, lon, height = _geodetic(lat, lon, height)
     d = np.asarray(points, dtype=np.float64) - geodetic_to_ecef(lat, lon, height)
     phi, lam = np.radians(lat), np.radians(lon)
     sp, cp, sl, cl = np.sin(phi), np.cos(phi), np.sin(lam), np.cos(lam)

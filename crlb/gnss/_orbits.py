@@ -17,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.quote import quote
+from crlb._lib.validate import real_array
 from crlb.errors import CrlbError, InvalidParameterError
 
 from ._almanac import Almanac
@@ -81,15 +83,11 @@ def eccentric_anomaly(mean_anomaly: ArrayLike, e: ArrayLike, tol: float = 1e-12)
 
 def _times(almanac: Almanac, week: ArrayLike, tow: ArrayLike) -> NDArray:
     """Time since toa, t_k [s], of shape broadcast(week, tow).shape + (n_sat,)."""
-    week = np.asarray(week)
-    tow = np.asarray(tow, dtype=np.float64)
-    if week.dtype.kind not in "iu":
-        w = np.asarray(week, dtype=np.float64)
-        if not np.all(np.isfinite(w)) or np.any(w != np.round(w)):
-            raise InvalidParameterError(f"week must hold integers, got {week!r}")
-        week = w.astype(np.int64)
-    if not np.all(np.isfinite(tow)):
-        raise InvalidParameterError(f"tow must be finite, got {tow!r}")
+    w = real_array("week", week)
+    if np.any(w != np.round(w)) or np.any(np.abs(w) > 2.0**53):
+        raise InvalidParameterError(f"week must hold integers, got {quote(week)}", param="week")
+    week = w.astype(np.int64)
+    tow = real_array("tow", tow, unit="s")
     dweek = week[..., None] - almanac.week
     if np.any(np.abs(dweek) > 512):
         k = np.unravel_index(np.argmax(np.abs(dweek)), dweek.shape)
@@ -100,7 +98,19 @@ def _times(almanac: Almanac, week: ArrayLike, tow: ArrayLike) -> NDArray:
             "mixed? (see read_yuma(..., week_rollover=...)); to move a nominal constellation, "
             "call gps_nominal(week=...) or galileo_nominal(week=...)"
         )
-    return dweek * SECONDS_PER_WEEK + (tow[..., None] - almanac.toa)
+    tk = dweek * SECONDS_PER_WEEK + (tow[..., None] - almanac.toa)
+    if np.any(np.abs(tk) > _MAX_WEEKS * SECONDS_PER_WEEK):
+        raise InvalidParameterError(
+            f"tow={quote(tow.tolist())} puts the time more than {_MAX_WEEKS} weeks from the "
+            f"almanac's epoch (week {int(almanac.week[0])}): give a time of week in "
+            "[0, 604800) s, and the week in week",
+            param="tow",
+        )
+    return tk
+
+
+#: Largest time from an almanac's epoch [weeks]: 512 weeks apart plus a week of tow and toa.
+_MAX_WEEKS = 513
 
 
 def positions(almanac: Almanac, week: ArrayLike, tow: ArrayLike) -> NDArray[np.float64]:

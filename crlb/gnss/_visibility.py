@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crlb.errors import InvalidParameterError
+from crlb._lib.validate import degrees, mask_range
 
 from ._almanac import Almanac
 from ._geodesy import ecef_to_enu, enu_to_az_el
@@ -151,7 +151,8 @@ def visible(
     Raises
     ------
     InvalidParameterError
-        If a mask is not finite, or for the times as in :func:`~crlb.gnss.positions`.
+        If a mask is not a finite elevation in [-90, 90] deg, or for the
+        receiver and the times as in :func:`azimuth_elevation`.
 
     Examples
     --------
@@ -160,9 +161,7 @@ def visible(
     >>> vis.sum(axis=-1).tolist()
     [9, 1]
     """
-    mask = np.radians(np.asarray(mask_deg, dtype=np.float64))
-    if np.any(~np.isfinite(mask)):
-        raise InvalidParameterError(f"mask_deg must be finite, got {mask_deg!r}")
+    mask = np.radians(degrees("mask_deg", mask_deg, -90.0, 90.0))
     _, el = azimuth_elevation(almanac, week, tow, lat, lon, height)
     out = el > mask
     if healthy_only:
@@ -178,7 +177,8 @@ def mean_visible_count(el: ArrayLike, mask_range_deg: tuple[float, float]) -> ND
     el : array_like, shape (..., n_sat)
         Elevations [rad] (NaN counts as never visible).
     mask_range_deg : (float, float)
-        Bounds (low, high) [deg] of the uniform mask, low < high.
+        Bounds (low, high) [deg] of the uniform mask, ``-90 <= low <= high
+        <= 90``; ``low == high`` is a fixed mask.
 
     Returns
     -------
@@ -186,20 +186,24 @@ def mean_visible_count(el: ArrayLike, mask_range_deg: tuple[float, float]) -> ND
         :math:`\\sum_s P(\\text{mask} < el_s) = \\sum_s
         \\operatorname{clip}((el_s - lo)/(hi - lo), 0, 1)`, the mean number of
         satellites a vehicle sees at one time step when its mask is redrawn at
-        every step (the paper uses [55, 85] deg).
+        every step (the paper uses [55, 85] deg). For a fixed mask, the
+        number of satellites above it.
 
     Raises
     ------
     InvalidParameterError
-        If the mask range does not satisfy low < high.
+        If the mask range is not two finite elevations with
+        ``-90 <= low <= high <= 90`` [deg].
 
     Examples
     --------
     >>> float(mean_visible_count(np.radians([60.0, 85.0, 10.0]), (55.0, 85.0)))
     1.1666666666666665
+    >>> float(mean_visible_count(np.radians([60.0, 85.0, 10.0]), (55.0, 55.0)))
+    2.0
     """
-    lo, hi = (float(v) for v in mask_range_deg)
-    if not lo < hi:
-        raise InvalidParameterError(f"mask_range_deg must satisfy low < high, got {(lo, hi)}")
+    lo, hi = mask_range("mask_range_deg", mask_range_deg)
+    if lo == hi:
+        return np.sum(np.degrees(np.asarray(el, dtype=np.float64)) > lo, axis=-1).astype(float)
     p = np.clip((np.degrees(np.asarray(el, dtype=np.float64)) - lo) / (hi - lo), 0.0, 1.0)
     return np.nansum(p, axis=-1)

@@ -324,7 +324,7 @@ def test_almanac_rejects_bad_elements(over, pattern):
         Almanac(**small(**over))
 
 
-finite = st.floats(-10.0, 10.0, allow_nan=False, allow_subnormal=False)
+angle = st.floats(-2 * np.pi, 2 * np.pi, allow_subnormal=False)  # the domain of Almanac
 
 
 @settings(max_examples=60, deadline=None)
@@ -332,10 +332,12 @@ finite = st.floats(-10.0, 10.0, allow_nan=False, allow_subnormal=False)
     e=st.floats(0.0, 0.99, allow_subnormal=False),
     toa=st.floats(0.0, 604799.0, allow_subnormal=False),
     week=st.integers(0, 5000),
-    angles=st.lists(finite, min_size=4, max_size=4),
+    angles=st.tuples(st.floats(0.0, np.pi), angle, angle, angle),
     rate=st.floats(-1e-8, 1e-8, allow_subnormal=False),
-    sqrt_a=st.floats(1.0, 1e4, allow_subnormal=False),
-    clock=st.lists(st.floats(-1e-3, 1e-3, allow_subnormal=False), min_size=2, max_size=2),
+    sqrt_a=st.floats(2521.3, 1e5, allow_subnormal=False),
+    clock=st.tuples(
+        st.floats(-1e-3, 1e-3, allow_subnormal=False), st.floats(-1e-9, 1e-9, allow_subnormal=False)
+    ),
 )
 def test_round_trip_is_exact_for_any_elements(e, toa, week, angles, rate, sqrt_a, clock):
     alm = Almanac(name="h", prn=[7], health=[0], e=[e], toa=[toa], week=[week], i=[angles[0]],

@@ -114,5 +114,5 @@ def test_visibility_over_a_day_is_near_the_paper_value():
 def test_mean_visible_count_closed_form_and_errors():
     el = np.radians([[54.0, 55.0, 70.0, 85.0, 89.0], [np.nan, 60.0, 10.0, 10.0, 10.0]])
     np.testing.assert_allclose(mean_visible_count(el, (55.0, 85.0)), [0 + 0 + 0.5 + 1 + 1, 1 / 6])
-    with pytest.raises(InvalidParameterError, match="low < high"):
+    with pytest.raises(InvalidParameterError, match="low <= high"):
         mean_visible_count(el, (85.0, 55.0))
