@@ -8,8 +8,6 @@ JSON lists ``[[x, y], ...]`` by :func:`_points`.
 from __future__ import annotations
 
 import argparse
-import json
-from pathlib import Path
 
 import numpy as np
 
@@ -29,30 +27,25 @@ __all__ = [
 
 
 def _points(path: str, what: str) -> np.ndarray:
-    """An (n, 2) array from a JSON list of positions [[x, y], ...] [m]."""
+    """An (n, 2) array from a JSON list of positions [[x, y], ...] [m] (numbers only)."""
+    from crlb._lib.files import read_json
+    from crlb._lib.validate import positions_2d
+
+    def error(problem: str, *, path: str, line: int | None = None, column: int | None = None):
+        at = f"{path}: line {line}" if line is not None else path
+        return InvalidParameterError(
+            f"{what}: {at}: {problem}", param=what, path=path, line=line, column=column
+        )
+
+    data = read_json(path, error=error, what="position list")  # names the flag, file and line
     try:
-        pts = np.asarray(json.loads(Path(path).read_text()), dtype=float)
-    except OSError as exc:
+        return positions_2d(what, data)
+    except InvalidParameterError as exc:
         raise InvalidParameterError(
-            f"{what}: cannot read {path}: {exc.strerror}", param=what, path=path
-        ) from None
-    except json.JSONDecodeError as exc:
-        raise InvalidParameterError(
-            f"{what}: {path}: line {exc.lineno}: {exc.msg}",
+            f"{what}: {path} must hold a list of finite [x, y] positions: {exc}",
             param=what,
             path=path,
-            line=exc.lineno,
-            column=exc.colno,
         ) from None
-    except (TypeError, ValueError):
-        raise InvalidParameterError(
-            f"{what}: {path} must hold a list of [x, y] positions", param=what, path=path
-        ) from None
-    if pts.ndim != 2 or pts.shape[1] != 2 or not np.all(np.isfinite(pts)):
-        raise InvalidParameterError(
-            f"{what}: {path} must hold a list of finite [x, y] positions", param=what, path=path
-        )
-    return pts
 
 
 def add_design(p: argparse.ArgumentParser) -> None:
