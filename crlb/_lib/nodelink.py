@@ -299,11 +299,10 @@ def graph_from_node_link(
         raise where.error("", f"a node-link document has {both}; give one list of edges")
     edges_key = "edges" if "edges" in data else "links"
     directed, multigraph = _flag(where, data, "directed"), _flag(where, data, "multigraph")
-    G = (
-        (nx.MultiDiGraph if directed else nx.MultiGraph)
-        if multigraph
-        else (nx.DiGraph if directed else nx.Graph)()
-    )
+    if multigraph:
+        G = nx.MultiDiGraph() if directed else nx.MultiGraph()
+    else:
+        G = nx.DiGraph() if directed else nx.Graph()
     G.graph.update(_graph_attributes(where, data.get("graph", {})))
     _add_nodes(G, where, _list(where, data["nodes"], "nodes"))
     edges = _list(where, data[edges_key], edges_key)
