@@ -65,5 +65,8 @@ def quote(value: Any) -> str:
         n = len(value)
     except Exception:  # a broken __len__ must not hide the message being built
         return text
-    unit = "characters" if isinstance(value, (str, bytes)) else "items"
-    return f"{text} ({n} {unit})"
+    text_like = isinstance(value, (str, bytes))
+    shown = MAX_QUOTE if text_like else _REPR.maxdict if isinstance(value, dict) else _REPR.maxlist
+    if n <= shown:  # only nested parts were cut
+        return text
+    return f"{text} ({n} {'characters' if text_like else 'items'})"

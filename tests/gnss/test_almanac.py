@@ -344,3 +344,86 @@ def test_round_trip_is_exact_for_any_elements(e, toa, week, angles, rate, sqrt_a
                   omega_dot=[rate], sqrt_a=[sqrt_a], omega0=[angles[1]], omega=[angles[2]],
                   m0=[angles[3]], af0=[clock[0]], af1=[clock[1]])  # fmt: skip
     assert_same_elements(alm, read_yuma(format_yuma(alm)))
+
+
+# ------------------------------------------------------------ impossible values (issue 11)
+
+
+@pytest.mark.parametrize(
+    "index, line, pattern",
+    [
+        (5, "Orbital Inclination(rad):   1e308",
+         r"'Orbital Inclination\(rad\)' = 1e\+308; expected a value in \[0, pi\] rad"),
+        (5, "Orbital Inclination(rad):   -0.1", r"in \[0, pi\] rad"),
+        (8, "Right Ascen at Week(rad):   1e308", r"in \[-2 pi, 2 pi\] rad"),
+        (9, "Argument of Perigee(rad):   -7.0", r"in \[-2 pi, 2 pi\] rad"),
+        (10, "Mean Anom(rad):            1E+999", r"= inf; expected a value in \[-2 pi, 2 pi\]"),
+        (6, "Rate of Right Ascen(r/s):   1.0", r"in \[-1e-4, 1e-4\] rad/s"),
+        (7, "SQRT(A)  (m 1/2):           1e-300", r"in \[2521\.3, 1e5\] m\^0\.5"),
+        (7, "SQRT(A)  (m 1/2):           1e300", r"in \[2521\.3, 1e5\] m\^0\.5"),
+        (3, "Eccentricity:               1.0", r"in \[0, 1\)"),
+        (11, "Af0(s):                     5.0", r"in \[-1, 1\] s"),
+        (12, "Af1(s/s):                   0.1", r"in \[-1e-6, 1e-6\] s/s"),
+        (2, "Health:                     99999", r"in \[0, 65535\]"),
+        (13, "week:                       99999999", r"in \[0, 65535\]"),
+        (1, "ID:                         " + "9" * 5000, r"expected an integer in \[0, 65535\]"),
+    ],
+)  # fmt: skip
+def test_values_out_of_their_physical_range_name_the_line(index, line, pattern):
+    lines = two_records()
+    lines[index] = line
+    err = check_error(lines, index + 1, pattern)
+    assert len(str(err)) < 300
+
+
+def test_a_huge_line_is_not_echoed_whole():
+    huge = "x" * 5_000_000
+    for bad in (huge, "Eccentricity: " + huge, "*" + huge, huge + ": 1", "Eccentricity: 1" * 10**6):
+        lines = two_records()
+        lines[3] = bad
+        with pytest.raises(AlmanacFormatError) as e:
+            read_yuma("\n".join(lines))
+        assert e.value.line == 4 and len(str(e.value)) < 600 and "characters)" in str(e.value)
+
+
+def test_the_almanac_class_checks_the_same_ranges():
+    for over, pattern in (
+        ({"i": [0.96, 1e308]}, r"i=1e\+308 of PRN 2 is outside \[0, pi\] rad"),
+        ({"m0": [0.3, -100.0]}, r"m0=-100\.0 of PRN 2 is outside \[-2 pi, 2 pi\]"),
+        ({"sqrt_a": [5153.6, 1e-300]}, r"sqrt_a=1e-300 of PRN 2 is outside"),
+        ({"omega_dot": [1.0, -8e-9]}, r"omega_dot=1\.0 of PRN 1 is outside"),
+        ({"health": [0, -1]}, r"health=-1 of PRN 2 is outside \[0, 65535\]"),
+        ({"prn": [1, 10**30]}, r"Almanac\.prn must hold numbers \(of at most 64 bits\)"),
+        ({"e": ["0.01", "0.02"]}, r"Almanac\.e must hold numbers"),
+        ({"e": [True, False]}, r"Almanac\.e must hold numbers"),
+        ({"week": [2086.0, 1e30]}, "Almanac.week must hold integers"),
+    ):
+        with pytest.raises(InvalidParameterError, match=pattern):
+            Almanac(**small(**over))
+
+
+def test_week_arguments_are_checked():
+    for kwargs, pattern in (
+        ({"week_rollover": float("nan")}, "week_rollover must be an integer"),
+        ({"week_rollover": 10**20}, r"week_rollover must be an integer in \[0, 63\]"),
+        ({"week_rollover": 1.0}, "week_rollover must be an integer"),
+        ({"reference_week": -5}, "reference_week must be an integer >= 0"),
+        ({"reference_week": "2086"}, "reference_week must be an integer"),
+    ):
+        with pytest.raises(InvalidParameterError, match=pattern):
+            read_yuma(RECORD, **kwargs)
+
+
+def test_unreadable_almanac_files_name_the_file(tmp_path):
+    with pytest.raises(AlmanacFormatError, match=r"nope\.alm: no such file") as e:
+        read_yuma(tmp_path / "nope.alm")
+    assert (e.value.path, e.value.line) == (str(tmp_path / "nope.alm"), None)
+    with pytest.raises(AlmanacFormatError, match="is a directory, not a file"):
+        read_yuma(str(tmp_path))
+    latin = tmp_path / "latin.alm"
+    latin.write_bytes(RECORD.replace("Health", "H\xe9alth").encode("latin-1"))
+    with pytest.raises(AlmanacFormatError, match=r"latin\.alm, line 3: not UTF-8 text") as e:
+        read_yuma(latin)
+    assert (e.value.line, e.value.column) == (3, 2)
+    with pytest.raises(AlmanacFormatError, match=r"cannot read it \(File name too long\)"):
+        read_yuma("x" * 5000)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from crlb.errors import InvalidParameterError
 from crlb.gnss import (
     WGS84_A,
     WGS84_F,
@@ -67,3 +68,33 @@ def test_az_el_zenith_and_due_east():
     assert np.degrees(el) == pytest.approx(0.0, abs=1e-12)
     az, _ = enu_to_az_el([[0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [-1.0, 0.0, 0.0]])
     np.testing.assert_allclose(np.degrees(az), [0.0, 180.0, 270.0])
+
+
+@pytest.mark.parametrize(
+    "lat, lon, height, pattern",
+    [
+        (100.0, 0.0, 0.0, r"lat must be in \[-90, 90\] \[deg\], got 100\.0"),
+        (-90.5, 0.0, 0.0, r"lat must be in \[-90, 90\]"),
+        ([0.0, 91.0], 0.0, 0.0, r"lat must be in \[-90, 90\]"),
+        (np.nan, 0.0, 0.0, "lat must be finite"),
+        (0.0, 360.0, 0.0, r"lon must be in \[-180, 360\)"),
+        (0.0, -1e308, 0.0, r"lon must be in \[-180, 360\)"),
+        (0.0, np.inf, 0.0, "lon must be finite"),
+        (0.0, 0.0, np.nan, "height must be finite"),
+        ("45", 0.0, 0.0, "lat must be a real number"),
+        (True, 0.0, 0.0, "lat must be a real number"),
+    ],
+)
+def test_impossible_receivers_are_refused(lat, lon, height, pattern):
+    with pytest.raises(InvalidParameterError, match=pattern):
+        geodetic_to_ecef(lat, lon, height)
+    with pytest.raises(InvalidParameterError, match=pattern):
+        ecef_to_enu([7e6, 0.0, 0.0], lat, lon, height)
+
+
+def test_the_ends_of_the_ranges_are_accepted():
+    for lat, lon in ((90.0, 0.0), (-90.0, -180.0), (0.0, 359.999), (45.0, -179.0)):
+        assert np.all(np.isfinite(geodetic_to_ecef(lat, lon)))
+    np.testing.assert_allclose(
+        geodetic_to_ecef(0.0, 270.0), geodetic_to_ecef(0.0, -90.0), atol=1e-6
+    )

@@ -116,3 +116,42 @@ def test_mean_visible_count_closed_form_and_errors():
     np.testing.assert_allclose(mean_visible_count(el, (55.0, 85.0)), [0 + 0 + 0.5 + 1 + 1, 1 / 6])
     with pytest.raises(InvalidParameterError, match="low <= high"):
         mean_visible_count(el, (85.0, 55.0))
+
+
+@pytest.mark.parametrize(
+    "mask_range, pattern",
+    [
+        ((-100.0, 200.0), r"mask_range_deg must be in \[-90, 90\] \[deg\]"),
+        ((85.0, 55.0), "mask_range_deg must satisfy low <= high"),
+        ((np.nan, 55.0), "mask_range_deg must be finite"),
+        ((55.0,), r"mask_range_deg must be two angles \(low, high\)"),
+        ("55,85", r"mask_range_deg must be two angles"),
+    ],
+)
+def test_impossible_mask_ranges_are_refused(mask_range, pattern):
+    with pytest.raises(InvalidParameterError, match=pattern):
+        mean_visible_count(np.radians([60.0]), mask_range)
+
+
+def test_a_fixed_mask_counts_the_satellites_above_it():
+    el = np.radians([[54.0, 55.0, 70.0, 85.0, 89.0], [np.nan, 60.0, 10.0, 10.0, 10.0]])
+    np.testing.assert_array_equal(mean_visible_count(el, (55.0, 55.0)), [3.0, 1.0])
+    # the limit of narrowing ranges: [55, 55 + d] -> the count above 55 (55.0 itself not seen)
+    np.testing.assert_allclose(mean_visible_count(el, (55.0, 55.0 + 1e-9)), [3.0, 1.0])
+
+
+def test_masks_beyond_the_zenith_are_refused():
+    gps = gps_nominal()
+    for mask in (91.0, -90.5, [[0.0], [100.0]]):
+        with pytest.raises(InvalidParameterError, match=r"mask_deg must be in \[-90, 90\]"):
+            visible(gps, 703, PAPER_TOW, 0.0, 0.0, mask)
+
+
+def test_receivers_and_times_out_of_range_are_refused():
+    gps = gps_nominal()
+    with pytest.raises(InvalidParameterError, match=r"lat must be in \[-90, 90\]"):
+        azimuth_elevation(gps, 703, PAPER_TOW, 100.0, 0.0)
+    with pytest.raises(InvalidParameterError, match="more than 513 weeks from the almanac"):
+        azimuth_elevation(gps, 703, 1e300, 0.0, 0.0)
+    with pytest.raises(InvalidParameterError, match="tow must be a real number"):
+        azimuth_elevation(gps, 703, "568800", 0.0, 0.0)

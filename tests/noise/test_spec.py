@@ -135,3 +135,64 @@ def test_mean_and_loc_together_are_refused() -> None:
 def test_mean_is_not_a_key_of_the_exgaussian() -> None:
     with pytest.raises(InvalidParameterError, match=r"unknown key\(s\) mean for exgaussian"):
         noise_from_spec({"type": "exgaussian", "sigma": 1.0, "tau": 1.0, "mean": 0.0})
+
+
+# ------------------------------------------------------------------ one rule for types (issue 11)
+
+
+@pytest.mark.parametrize(
+    "spec, message, param",
+    [
+        ({"type": ["gaussian"]}, r"noise\.type: unknown noise type \['gaussian'\]", "noise.type"),
+        ({"type": {"a": 1}}, r"noise\.type: unknown noise type", "noise.type"),
+        ({**G1, "sigma": "1.5"}, "noise: Gaussian: sigma must be a real number", "noise.sigma"),
+        ({**G1, "sigma": True}, "noise: Gaussian: sigma must be a real number", "noise.sigma"),
+        ({**EXG, "tau": None}, "noise: ExGaussian: tau must be a real number", "noise.tau"),
+        (
+            {"type": "los_nlos", "alpha": "0.5", "los": G1, "nlos": EXG},
+            "noise: los_nlos: alpha must be a real number",
+            "noise.alpha",
+        ),
+        ({**G1, 3: 1}, r"noise: unknown key\(s\) 3 for gaussian", "noise"),
+        ({**G1, "x" * 5000: 1}, r"noise: unknown key\(s\) 'xxx.*' \(5000 characters\)", "noise"),
+    ],
+)
+def test_numbers_are_numbers_and_types_are_strings(spec, message, param):
+    with pytest.raises(InvalidParameterError, match=f"^{message}") as e:
+        noise_from_spec(spec)
+    assert e.value.param == param
+
+
+def test_nesting_is_limited():
+    spec = G1
+    for _ in range(16):
+        spec = {"type": "los_nlos", "alpha": 0.5, "los": spec, "nlos": G1}
+    with pytest.raises(InvalidParameterError, match="nested more than 16 levels deep"):
+        noise_from_spec(spec)
+    assert isinstance(noise_from_spec(spec["los"]), Mixture)  # 15 levels: fine
+
+
+@pytest.mark.parametrize(
+    "name, content, match",
+    [
+        ("noise.toml", b"\x00\xff\xfe[veh]", "not UTF-8 text"),
+        ("noise.json", '{"veh": {"type": "gaussian", "note": "caf\xe9"}}'.encode("latin-1"),
+         r"line 1 column 42: not UTF-8"),
+        ("noise.json", b"[" * 100_000 + b"]" * 100_000, "nested too deeply"),
+        ("noise.json", b'{"veh": {"type": "gaussian", "sigma": 1, "sigma": 2}}', "appears twice"),
+        ("noise.toml", b"[veh]\ntype = 'gaussian'\nsigma = " + b"1" * 5000, "more than 4300 dig"),
+        ("noise.json", b"[1, 2]", r"expected a table of link classes, got \[1, 2\]"),
+    ],
+)  # fmt: skip
+def test_malformed_noise_files(tmp_path, name, content, match):
+    path = tmp_path / name
+    path.write_bytes(content)
+    with pytest.raises(InvalidParameterError, match=match) as e:
+        load_noise_file(path)
+    assert e.value.path == str(path) and str(e.value).startswith(str(path))
+
+
+def test_a_noise_file_that_is_a_directory(tmp_path):
+    with pytest.raises(InvalidParameterError, match="is a directory, not a file") as e:
+        load_noise_file(tmp_path)
+    assert e.value.path == str(tmp_path)
