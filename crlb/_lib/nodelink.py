@@ -304,9 +304,9 @@ def graph_from_node_link(
     else:
         G = nx.DiGraph() if directed else nx.Graph()
     G.graph.update(_graph_attributes(where, data.get("graph", {})))
-    _add_nodes(G, where, _list(where, data["nodes"], "nodes"))
+    index = _add_nodes(G, where, _list(where, data["nodes"], "nodes"))
     edges = _list(where, data[edges_key], edges_key)
-    _add_edges(G, where, edges, edges_key, tuple(numeric_edge_keys))
+    _add_edges(G, where, edges, edges_key, tuple(numeric_edge_keys), index)
     return G
 
 
@@ -330,116 +330,184 @@ def _graph_attributes(where: _Where, attrs: Any) -> dict:
     return out
 
 
-def _add_nodes(G: nx.Graph, where: _Where, nodes: list) -> None:
-    first: dict[Hashable, int] = {}
+_MISSING = object()
+
+
+def _add_nodes(G: nx.Graph, where: _Where, nodes: list) -> dict[Hashable, int]:
+    """Check and add the nodes; returns ``{id: index}``.
+
+    The loop takes the common case (an int or str id, ``pos`` two finite
+    floats) at little more than the cost of copying the attributes; anything
+    else goes through the full checks, which also build the messages.
+    """
+    index: dict[Hashable, int] = {}
+    checked = []
     for i, d in enumerate(nodes):
-        place = f"nodes[{i}]"
-        if not isinstance(d, Mapping):
-            raise where.error(place, f"a node is an object with an 'id', got {quote(d)}")
-        if "id" not in d:
-            raise where.error(place, "a node needs an 'id'")
-        try:
-            n = _node_id(d["id"])
-            hash(n)
-        except (InvalidNetworkError, TypeError):
+        if type(d) is not dict and not isinstance(d, Mapping):
+            raise where.error(f"nodes[{i}]", f"a node is an object with an 'id', got {quote(d)}")
+        n = d.get("id", _MISSING)
+        if type(n) is not int and type(n) is not str:
+            n = _checked_id(where, f"nodes[{i}]", d)
+        if n in index:
             raise where.error(
-                f"{place}.id",
-                f"a node id must be a string, an integer or an array of them, got {quote(d['id'])}",
-            ) from None
-        if n in first:
-            raise where.error(
-                f"{place}.id",
-                f"a second node with the id {quote(n)} (the first is nodes[{first[n]}]); "
+                f"nodes[{i}].id",
+                f"a second node with the id {quote(n)} (the first is nodes[{index[n]}]); "
                 "node ids must be unique",
                 node=n,
             )
-        first[n] = i
-        attrs = {k: v for k, v in d.items() if k != "id"}
-        label = f"{place} (id {quote(n)})"
-        if "pos" not in attrs:
-            raise where.error(label, "has no 'pos' attribute", param=f"{place}.pos", node=n)
-        for key, check in (("pos", position), ("anchor", anchor_flag)):
-            if key in attrs:
-                try:
-                    attrs[key] = check(attrs[key])
-                except InvalidNetworkError as exc:
-                    raise where.error(label, str(exc), param=f"{place}.{key}", node=n) from None
-        G.add_node(n, **attrs)
+        index[n] = i
+        attrs = dict(d)
+        del attrs["id"]
+        pos = attrs.get("pos", _MISSING)
+        if (
+            type(pos) is list
+            and len(pos) == 2
+            and type(pos[0]) is float
+            and type(pos[1]) is float
+            and -MAX_COORDINATE <= pos[0] <= MAX_COORDINATE  # False for NaN
+            and -MAX_COORDINATE <= pos[1] <= MAX_COORDINATE
+        ):
+            attrs["pos"] = (pos[0], pos[1])
+        else:
+            attrs["pos"] = _checked_attribute(where, i, n, "pos", pos, position)
+        if "anchor" in attrs and type(attrs["anchor"]) is not bool:
+            _checked_attribute(where, i, n, "anchor", attrs["anchor"], anchor_flag)
+        checked.append((n, attrs))
+    G.add_nodes_from(checked)
+    return index
+
+
+def _checked_id(where: _Where, place: str, d: Mapping) -> Hashable:
+    if "id" not in d:
+        raise where.error(place, "a node needs an 'id'")
+    try:
+        return _node_id(d["id"])
+    except InvalidNetworkError:
+        raise where.error(
+            f"{place}.id",
+            f"a node id must be a string, an integer or an array of them, got {quote(d['id'])}",
+        ) from None
+
+
+def _checked_attribute(where: _Where, i: int, n: Hashable, key: str, value: Any, check) -> Any:
+    label = f"nodes[{i}] (id {quote(n)})"
+    if value is _MISSING:
+        raise where.error(label, f"has no '{key}' attribute", param=f"nodes[{i}].{key}", node=n)
+    try:
+        return check(value)
+    except InvalidNetworkError as exc:
+        raise where.error(label, str(exc), param=f"nodes[{i}].{key}", node=n) from None
 
 
 def _add_edges(
-    G: nx.Graph, where: _Where, edges: list, edges_key: str, numeric: tuple[str, ...]
+    G: nx.Graph,
+    where: _Where,
+    edges: list,
+    edges_key: str,
+    numeric: tuple[str, ...],
+    index: dict[Hashable, int],
 ) -> None:
     multi, directed = G.is_multigraph(), G.is_directed()
-    keys: dict[tuple, dict] = {}  # (u, v) -> {key: edge index}, v/u merged when undirected
+    first: dict[tuple, int] = {}  # simple graphs: (u, v) -> edge index
+    keys_of: dict[tuple, dict] = {}  # multigraphs: (u, v) -> {key: edge index}
+    checked_keys = ("link_class", "modality", *numeric)
+    checked = []
     for i, d in enumerate(edges):
-        place = f"{edges_key}[{i}]"
-        if not isinstance(d, Mapping):
+        if type(d) is not dict and not isinstance(d, Mapping):
             raise where.error(
-                place, f"an edge is an object with 'source' and 'target', got {quote(d)}"
+                f"{edges_key}[{i}]",
+                f"an edge is an object with 'source' and 'target', got {quote(d)}",
             )
-        u, v = (_endpoint(G, where, place, d, end) for end in ("source", "target"))
-        label = f"{place} ({quote(u)}, {quote(v)})"
+        u, v = d.get("source", _MISSING), d.get("target", _MISSING)
+        if (type(u) is not int and type(u) is not str) or u not in index:
+            u = _endpoint(where, f"{edges_key}[{i}]", d, "source", index)
+        if (type(v) is not int and type(v) is not str) or v not in index:
+            v = _endpoint(where, f"{edges_key}[{i}]", d, "target", index)
         if u == v:
-            raise where.error(
-                label, "a self-loop: a node cannot measure itself", param=place, node=u, edge=(u, v)
+            raise _edge_error(
+                where, edges_key, i, u, v, "a self-loop: a node cannot measure itself"
             )
-        pair = (u, v) if directed or (v, u) not in keys else (v, u)
-        seen = keys.setdefault(pair, {})
-        attrs = {k: val for k, val in d.items() if k not in ("source", "target")}
+        attrs = dict(d)
+        del attrs["source"], attrs["target"]
         if multi:
-            key = attrs.pop("key", None)
-            if key is None:
-                key = len(seen)
-                while key in seen:
-                    key += 1
-            elif not (isinstance(key, str) or (isinstance(key, int) and not isinstance(key, bool))):
-                raise where.error(
-                    f"{place}.key", f"an edge key must be a string or an integer, got {quote(key)}",
-                    edge=(u, v),
-                )  # fmt: skip
+            pair = (v, u) if not directed and (v, u) in keys_of else (u, v)
+            keys = keys_of.setdefault(pair, {})
+            key = _edge_key(where, edges_key, i, u, v, attrs, keys)
+            if key in keys:
+                problem = (
+                    f"the pair (key {quote(key)}) is linked twice, also by {edges_key}[{keys[key]}]"
+                )
+                raise _edge_error(where, edges_key, i, u, v, problem)
+            keys[key] = i
         else:
-            key = 0
-        if key in seen:
-            what = f"(key {quote(key)}) " if multi else ""
-            hint = "" if multi else ' (a repeated measurement needs "multigraph": true)'
-            raise where.error(
-                label,
-                f"the pair {what}is linked twice, also by {edges_key}[{seen[key]}]{hint}",
-                param=place,
-                edge=(u, v),
-            )
-        seen[key] = i
-        _check_edge_attributes(where, place, label, attrs, numeric, (u, v))
-        if multi:
-            G.add_edge(u, v, key, **attrs)
-        else:
-            G.add_edge(u, v, **attrs)
+            before = first.get((u, v), first.get((v, u)) if not directed else None)
+            if before is not None:
+                problem = (
+                    f"the pair is linked twice, also by {edges_key}[{before}] "
+                    '(a repeated measurement needs "multigraph": true)'
+                )
+                raise _edge_error(where, edges_key, i, u, v, problem)
+            first[u, v] = i
+        if attrs:
+            for name in checked_keys:
+                if name in attrs:
+                    attrs[name] = _checked_edge_attribute(where, edges_key, i, (u, v), name, attrs)
+        checked.append((u, v, key, attrs) if multi else (u, v, attrs))
+    G.add_edges_from(checked)
 
 
-def _endpoint(G: nx.Graph, where: _Where, place: str, d: Mapping, end: str) -> Hashable:
+def _edge_error(where: _Where, edges_key: str, i: int, u, v, problem: str, param: str = ""):
+    place = f"{edges_key}[{i}]"
+    return where.error(
+        f"{place} ({quote(u)}, {quote(v)})",
+        problem,
+        param=f"{place}{param}",
+        edge=(u, v),
+        **({"node": u} if u == v else {}),
+    )
+
+
+def _edge_key(where: _Where, edges_key: str, i: int, u, v, attrs: dict, keys: dict) -> Hashable:
+    """The multigraph key of an edge: its ``key``, or the next free integer (as networkx)."""
+    key = attrs.pop("key", None)
+    if key is None:
+        key = len(keys)
+        while key in keys:
+            key += 1
+    elif not (isinstance(key, str) or (isinstance(key, int) and not isinstance(key, bool))):
+        raise where.error(
+            f"{edges_key}[{i}].key",
+            f"an edge key must be a string or an integer, got {quote(key)}",
+            edge=(u, v),
+        )
+    return key
+
+
+def _endpoint(where: _Where, place: str, d: Mapping, end: str, index: dict) -> Hashable:
     if end not in d:
         raise where.error(place, f"an edge needs a '{end}'")
     try:
         n = _node_id(d[end])
-        hash(n)
-    except (InvalidNetworkError, TypeError):
+    except InvalidNetworkError:
         raise where.error(
             f"{place}.{end}", f"must be the id of a node, got {quote(d[end])}"
         ) from None
-    if n not in G:
+    if n not in index:
         raise where.error(f"{place}.{end}", f"{quote(n)} is not the id of any node", node=n)
     return n
 
 
-def _check_edge_attributes(
-    where: _Where, place: str, label: str, attrs: dict, numeric: tuple[str, ...], edge: tuple
-) -> None:
-    for key in ("link_class", "modality", *numeric):
-        if key not in attrs:
-            continue
-        try:
-            check = edge_number if key in numeric else link_name
-            attrs[key] = check(key, attrs[key])
-        except InvalidNetworkError as exc:
-            raise where.error(label, str(exc), param=f"{place}.{key}", edge=edge) from None
+def _checked_edge_attribute(
+    where: _Where, edges_key: str, i: int, edge: tuple, name: str, attrs: dict
+) -> Any:
+    value = attrs[name]
+    if name in ("link_class", "modality") and type(value) is str:
+        return value
+    try:
+        return (
+            link_name(name, value)
+            if name in ("link_class", "modality")
+            else edge_number(name, value)
+        )
+    except InvalidNetworkError as exc:
+        raise _edge_error(where, edges_key, i, *edge, str(exc), param=f".{name}") from None
