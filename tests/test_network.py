@@ -516,3 +516,20 @@ def test_a_huge_value_is_not_echoed_whole(tmp_path):
     data["nodes"][2]["pos"] = "x" * 5_000_000
     exc = refused(tmp_path, data, r"'pos' must be 2 or 3 numbers, got 'xxx.*' \(5000000 char")
     assert len(str(exc)) < 300
+
+
+def test_the_garbage_collector_is_restored_after_reading(tmp_path):
+    import gc
+
+    data = doc()
+    data["nodes"][2]["pos"] = [True, False]
+    refused(tmp_path, data, "'pos' must hold numbers")
+    assert gc.isenabled()
+    read_doc(tmp_path, doc())
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        read_doc(tmp_path, doc())
+        assert not gc.isenabled()  # left as the caller had it
+    finally:
+        gc.enable()

@@ -52,8 +52,10 @@ crlb.errors.InvalidNetworkError: net.json: nodes[0] (id 0): 'anchor' must be tru
 
 from __future__ import annotations
 
+import gc
 import math
 from collections.abc import Hashable, Iterable, Mapping
+from contextlib import contextmanager
 from typing import Any
 
 import networkx as nx
@@ -304,10 +306,29 @@ def graph_from_node_link(
     else:
         G = nx.DiGraph() if directed else nx.Graph()
     G.graph.update(_graph_attributes(where, data.get("graph", {})))
-    index = _add_nodes(G, where, _list(where, data["nodes"], "nodes"))
-    edges = _list(where, data[edges_key], edges_key)
-    _add_edges(G, where, edges, edges_key, tuple(numeric_edge_keys), index)
+    nodes, edges = _list(where, data["nodes"], "nodes"), _list(where, data[edges_key], edges_key)
+    with _collector_paused():
+        index = _add_nodes(G, where, nodes)
+        _add_edges(G, where, edges, edges_key, tuple(numeric_edge_keys), index)
     return G
+
+
+@contextmanager
+def _collector_paused():
+    """Pause the cyclic garbage collector while the graph is built.
+
+    Building allocates a few containers per node and edge and creates no
+    cycles; each collection it triggers scans the whole parsed document
+    (millions of objects for a large network), which made building 1.7 times
+    slower. The collector is restored as it was, also on error.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
 
 
 def _list(where: _Where, value: Any, key: str) -> list:
@@ -399,6 +420,9 @@ def _checked_attribute(where: _Where, i: int, n: Hashable, key: str, value: Any,
         raise where.error(label, str(exc), param=f"nodes[{i}].{key}", node=n) from None
 
 
+_CHUNK = 65536  # edges handed to networkx at a time: the checked copies never pile up
+
+
 def _add_edges(
     G: nx.Graph,
     where: _Where,
@@ -407,53 +431,97 @@ def _add_edges(
     numeric: tuple[str, ...],
     index: dict[Hashable, int],
 ) -> None:
-    multi, directed = G.is_multigraph(), G.is_directed()
-    first: dict[tuple, int] = {}  # simple graphs: (u, v) -> edge index
-    keys_of: dict[tuple, dict] = {}  # multigraphs: (u, v) -> {key: edge index}
+    """Check and add the edges; a pair linked twice is found by the count (see _repeated_edge)."""
+    multi = G.is_multigraph()
     checked_keys = ("link_class", "modality", *numeric)
-    checked = []
+    for start in range(0, len(edges), _CHUNK):
+        checked = [
+            _checked_edge(where, edges_key, i, edges[i], index, multi, checked_keys)
+            for i in range(start, min(start + _CHUNK, len(edges)))
+        ]
+        G.add_edges_from(checked)
+    if _edge_count(G) != len(edges):  # networkx merged a repeated pair (or key)
+        raise _repeated_edge(where, edges_key, edges, multi, G.is_directed())
+
+
+def _checked_edge(
+    where: _Where,
+    edges_key: str,
+    i: int,
+    d: Any,
+    index: dict[Hashable, int],
+    multi: bool,
+    checked_keys: tuple[str, ...],
+) -> tuple:
+    """Edge ``i`` as networkx's ``(u, v, attrs)`` or ``(u, v, key, attrs)``, checked."""
+    if type(d) is not dict and not isinstance(d, Mapping):
+        raise where.error(
+            f"{edges_key}[{i}]",
+            f"an edge is an object with 'source' and 'target', got {quote(d)}",
+        )
+    u, v = d.get("source", _MISSING), d.get("target", _MISSING)
+    if (type(u) is not int and type(u) is not str) or u not in index:
+        u = _endpoint(where, f"{edges_key}[{i}]", d, "source", index)
+    if (type(v) is not int and type(v) is not str) or v not in index:
+        v = _endpoint(where, f"{edges_key}[{i}]", d, "target", index)
+    if u == v:
+        raise _edge_error(where, edges_key, i, u, v, "a self-loop: a node cannot measure itself")
+    if len(d) == 2:  # only source and target: the common case
+        return (u, v, {})
+    attrs = dict(d)
+    del attrs["source"], attrs["target"]
+    key = attrs.pop("key", None) if multi else None
+    if key is not None and not _is_key(key):
+        raise where.error(
+            f"{edges_key}[{i}].key",
+            f"an edge key must be a string or an integer, got {quote(key)}",
+            edge=(u, v),
+        )
+    if attrs:
+        for name in checked_keys:
+            if name in attrs:
+                attrs[name] = _checked_edge_attribute(where, edges_key, i, (u, v), name, attrs)
+    return (u, v, attrs) if key is None else (u, v, key, attrs)
+
+
+def _edge_count(G: nx.Graph) -> int:
+    """Number of edges, from the adjacency (``G.number_of_edges()`` builds a degree view)."""
+    nbrs = G._adj.values()
+    if G.is_multigraph():
+        total = sum(len(keys) for nb in nbrs for keys in nb.values())
+    else:
+        total = sum(map(len, nbrs))
+    return total if G.is_directed() else total // 2  # no self-loops here
+
+
+def _is_key(key: Any) -> bool:
+    return isinstance(key, str) or (isinstance(key, int) and not isinstance(key, bool))
+
+
+def _repeated_edge(where: _Where, edges_key: str, edges: list, multi: bool, directed: bool):
+    """The error for the first edge that repeats an earlier one (the edges are known valid)."""
+    keys_of: dict[tuple, dict] = {}  # (u, v) -> {key: edge index}, one entry per pair
     for i, d in enumerate(edges):
-        if type(d) is not dict and not isinstance(d, Mapping):
-            raise where.error(
-                f"{edges_key}[{i}]",
-                f"an edge is an object with 'source' and 'target', got {quote(d)}",
-            )
-        u, v = d.get("source", _MISSING), d.get("target", _MISSING)
-        if (type(u) is not int and type(u) is not str) or u not in index:
-            u = _endpoint(where, f"{edges_key}[{i}]", d, "source", index)
-        if (type(v) is not int and type(v) is not str) or v not in index:
-            v = _endpoint(where, f"{edges_key}[{i}]", d, "target", index)
-        if u == v:
-            raise _edge_error(
-                where, edges_key, i, u, v, "a self-loop: a node cannot measure itself"
-            )
-        attrs = dict(d)
-        del attrs["source"], attrs["target"]
-        if multi:
-            pair = (v, u) if not directed and (v, u) in keys_of else (u, v)
-            keys = keys_of.setdefault(pair, {})
-            key = _edge_key(where, edges_key, i, u, v, attrs, keys)
-            if key in keys:
+        u, v = _node_id(d["source"]), _node_id(d["target"])
+        pair = (v, u) if not directed and (v, u) in keys_of else (u, v)
+        keys = keys_of.setdefault(pair, {})
+        key = d.get("key") if multi else 0
+        if key is None:  # networkx's choice: the first free integer from the number of keys
+            key = len(keys)
+            while key in keys:
+                key += 1
+        if key in keys:
+            if multi:
+                problem = f"the pair (key {quote(key)}) is linked twice, also by "
+                problem += f"{edges_key}[{keys[key]}]"
+            else:
                 problem = (
-                    f"the pair (key {quote(key)}) is linked twice, also by {edges_key}[{keys[key]}]"
-                )
-                raise _edge_error(where, edges_key, i, u, v, problem)
-            keys[key] = i
-        else:
-            before = first.get((u, v), first.get((v, u)) if not directed else None)
-            if before is not None:
-                problem = (
-                    f"the pair is linked twice, also by {edges_key}[{before}] "
+                    f"the pair is linked twice, also by {edges_key}[{keys[key]}] "
                     '(a repeated measurement needs "multigraph": true)'
                 )
-                raise _edge_error(where, edges_key, i, u, v, problem)
-            first[u, v] = i
-        if attrs:
-            for name in checked_keys:
-                if name in attrs:
-                    attrs[name] = _checked_edge_attribute(where, edges_key, i, (u, v), name, attrs)
-        checked.append((u, v, key, attrs) if multi else (u, v, attrs))
-    G.add_edges_from(checked)
+            return _edge_error(where, edges_key, i, u, v, problem)
+        keys[key] = i
+    raise AssertionError("no repeated edge found")  # unreachable: the count said there is one
 
 
 def _edge_error(where: _Where, edges_key: str, i: int, u, v, problem: str, param: str = ""):
@@ -465,22 +533,6 @@ def _edge_error(where: _Where, edges_key: str, i: int, u, v, problem: str, param
         edge=(u, v),
         **({"node": u} if u == v else {}),
     )
-
-
-def _edge_key(where: _Where, edges_key: str, i: int, u, v, attrs: dict, keys: dict) -> Hashable:
-    """The multigraph key of an edge: its ``key``, or the next free integer (as networkx)."""
-    key = attrs.pop("key", None)
-    if key is None:
-        key = len(keys)
-        while key in keys:
-            key += 1
-    elif not (isinstance(key, str) or (isinstance(key, int) and not isinstance(key, bool))):
-        raise where.error(
-            f"{edges_key}[{i}].key",
-            f"an edge key must be a string or an integer, got {quote(key)}",
-            edge=(u, v),
-        )
-    return key
 
 
 def _endpoint(where: _Where, place: str, d: Mapping, end: str, index: dict) -> Hashable:
