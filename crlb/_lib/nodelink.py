@@ -70,6 +70,7 @@ __all__ = [
     "MAX_COORDINATE",
     "MIN_TORUS_SIDE",
     "anchor_flag",
+    "edge_number",
     "graph_from_node_link",
     "link_name",
     "position",

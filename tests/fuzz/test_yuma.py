@@ -69,7 +69,7 @@ def yuma_texts(draw) -> str:
     for prn in draw(st.lists(st.integers(1, 40), min_size=n, max_size=n, unique=True)):
         lines += [*draw(records(prn)), ""]
     if one_in(draw, 20):
-        lines.insert(draw(st.integers(0, len(lines))), "ID: " + "1" * 5_000_000)
+        lines.insert(draw(st.integers(0, len(lines))), "ID: " + "1" * 200_000)  # 5 MB: test_almanac
     sep = draw(st.sampled_from(["\n", "\r\n"]))
     return sep.join(lines) + "\n"
 
