@@ -63,8 +63,8 @@ __all__ = [
 ]
 
 MiB = 2**20
-#: Largest network or mobile-scenario file read [bytes]: 512 MiB, about 2e6
-#: nodes with their links (reading one that large takes several GB of memory).
+#: Largest network or mobile-scenario file read [bytes]: 512 MiB, about 1.5e6
+#: nodes with their links (reading one that large takes about 6 GB and 45 s).
 MAX_DATA_BYTES = 512 * MiB
 #: Largest noise file, run configuration, almanac or position list read
 #: [bytes]: 16 MiB, a thousand times a large real one.
