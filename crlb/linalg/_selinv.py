@@ -257,13 +257,18 @@ def _check_blocks(blocks, n: int) -> np.ndarray:
     if b.size and not np.issubdtype(b.dtype, np.integer):
         raise InvalidParameterError(f"blocks must hold integer indices, got dtype {b.dtype}")
     b = b.astype(np.int64)
-    if b.size and (b.min() < 0 or b.max() >= n):
-        k = int(np.flatnonzero((b.ravel() < 0) | (b.ravel() >= n))[0])
+    if b.size and (b.min() < -1 or b.max() >= n):
+        k = int(np.flatnonzero((b.ravel() < -1) | (b.ravel() >= n))[0])
         raise InvalidParameterError(
             f"blocks[{k // b.shape[1]}] = {b[k // b.shape[1]].tolist()} has an index outside "
-            f"[0, {n}) (F has {n} rows)"
+            f"[0, {n}) (F has {n} rows; -1 is padding)"
         )
-    counts = np.bincount(b.ravel(), minlength=n)
+    empty = np.flatnonzero((b < 0).all(axis=1))
+    if empty.size:
+        raise InvalidParameterError(
+            f"blocks[{int(empty[0])}] holds only padding (-1): a block needs an index"
+        )
+    counts = np.bincount(b[b >= 0], minlength=n)
     if np.any(counts > 1):
         i = int(np.flatnonzero(counts > 1)[0])
         where = np.flatnonzero((b == i).any(axis=1)).tolist()
@@ -286,6 +291,8 @@ def inverse_diagonal_blocks(
         Indices of each block, e.g. ``[[k, N + k] for k in range(N)]`` for the
         ordering ``[x_1..x_N, y_1..y_N]``. Indices not in any block are still
         used (their rows of ``F`` matter) but no block is returned for them.
+        ``-1`` is padding, for blocks narrower than ``d`` (an agent with a
+        clock bias next to one without); each block needs one index.
     rtol : float, optional
         Identifiability tolerance in ``(0, 1)``: coordinate ``k`` is
         identifiable iff ``F_kk [F^{-1}]_kk <= 1/rtol`` (and no null vector of
@@ -301,7 +308,7 @@ def inverse_diagonal_blocks(
     -------
     cov : ndarray, shape (n_blocks, d, d)
         ``cov[b]`` is ``F^{-1}[blocks[b]][:, blocks[b]]`` (units of squared
-        position, e.g. m^2). When ``F`` is singular it is the block of the
+        position, e.g. m^2); rows and columns of padding are 0. When ``F`` is singular it is the block of the
         generalized inverse ``G = L^{-T} D^+ L^{-1}``: equal to the
         pseudo-inverse's block for identifiable blocks, meaningless for the
         others.
@@ -399,18 +406,23 @@ def _inverse_diagonal_blocks(F, blocks, *, rtol=DEFAULT_RTOL, method="auto", che
     s = sn_of_blk[pos]
     first = sym.bstart[pos] - sym.sn_fc[s]  # local offset of the block in its supernode
     ns = sym.sn_ns[s]
-    a = np.arange(d)
+    valid = b >= 0
+    # the block's dofs are consecutive in its supernode; padding reads its first dof, then 0
+    a = np.where(valid, np.cumsum(valid, axis=1) - 1, 0)
     idx = (
         sym.uoff[s][:, None, None]
-        + (first[:, None, None] + a[None, :, None]) * ns[:, None, None]
+        + (first[:, None, None] + a[:, :, None]) * ns[:, None, None]
         + first[:, None, None]
-        + a[None, None, :]
+        + a[:, None, :]
     )
     cov = diag[idx]
     ok = ok_new[pos]
-    scaled = np.diagonal(cov, axis1=1, axis2=2) * fdiag[b]  # F_kk G_kk of every coordinate
-    ok &= identifiable(scaled, rtol).all(axis=1)
+    if not valid.all():
+        cov[~(valid[:, :, None] & valid[:, None, :])] = 0.0
+    scaled = np.diagonal(cov, axis1=1, axis2=2) * fdiag[np.where(valid, b, 0)]
+    ok &= (identifiable(scaled, rtol) | ~valid).all(axis=1)
     return cov, ok, sym
+
 
 
 def certified_nullity(F) -> int:

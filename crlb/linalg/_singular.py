@@ -185,7 +185,8 @@ def dense_inverse_blocks(
     F : ndarray, shape (n, n)
         Symmetric positive semidefinite (a Fisher matrix) [1/m^2].
     blocks : int array, shape (n_blocks, d)
-        The indices of each block (an agent's coordinates).
+        The indices of each block (an agent's coordinates); ``-1`` is
+        padding (its rows and columns of ``cov`` are 0).
     rtol : float
         The identifiability tolerance of the module docstring, in ``(0, 1)``.
 
@@ -219,10 +220,12 @@ def dense_inverse_blocks(
         L, s = fac
         Linv, info = la.lapack.dtrtri(L, lower=1)
         if info == 0:
-            W = Linv[:, blocks]  # A^{-1} = Linv^T Linv: only the blocks' columns
+            valid = blocks >= 0  # -1: padding of a narrower block
+            idx = np.where(valid, blocks, 0)
+            W = Linv[:, idx] * valid  # A^{-1} = Linv^T Linv: only the blocks' columns
             cov = np.einsum("ika,ikb->kab", W, W)
-            ok = identifiable(np.diagonal(cov, axis1=1, axis2=2), rtol).all(axis=1)
-            ss = s[blocks]
+            ok = (identifiable(np.diagonal(cov, axis1=1, axis2=2), rtol) | ~valid).all(axis=1)
+            ss = np.where(valid, s[idx], 1.0)
             return cov / ss[:, :, None] / ss[:, None, :], ok
     from ._selinv import _inverse_diagonal_blocks  # numba: only for the singular case
 

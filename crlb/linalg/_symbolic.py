@@ -250,20 +250,25 @@ class Symbolic:
 
 
 def _block_members(blocks: np.ndarray, n: int):
-    """Dof -> block id; dofs outside ``blocks`` become singleton blocks."""
-    nb, d = blocks.shape
+    """Dof -> block id; dofs outside ``blocks`` become singleton blocks.
+
+    A ``-1`` in ``blocks`` is padding (a block narrower than the widest).
+    """
+    nb = blocks.shape[0]
+    valid = blocks >= 0
+    used = blocks[valid]  # row-major: each block's dofs in its order
     bid = np.full(n, -1, dtype=np.int64)
-    bid[blocks.ravel()] = np.repeat(np.arange(nb), d)
+    bid[used] = np.repeat(np.arange(nb), valid.sum(axis=1))
     extra = np.flatnonzero(bid < 0)
     bid[extra] = nb + np.arange(extra.size)
     nblk = nb + extra.size
-    size = np.full(nblk, d, dtype=np.int64)
-    size[nb:] = 1
+    size = np.ones(nblk, dtype=np.int64)
+    size[:nb] = valid.sum(axis=1)
     members = np.empty(n, dtype=np.int64)  # dofs of block b in members[mptr[b]:mptr[b+1]]
     mptr = np.zeros(nblk + 1, dtype=np.int64)
     mptr[1:] = np.cumsum(size)
-    members[: nb * d] = blocks.ravel()
-    members[nb * d :] = extra
+    members[: used.size] = used
+    members[used.size :] = extra
     return bid, nblk, size, members, mptr
 
 

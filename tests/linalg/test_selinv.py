@@ -441,7 +441,9 @@ def test_indefinite_names_original_index():
     ("blocks", "match"),
     [
         (np.array([[0, 1], [2, 4]]), r"blocks\[1\] = \[2, 4\] has an index outside \[0, 4\)"),
-        (np.array([[0, -1]]), r"blocks\[0\] = \[0, -1\] has an index outside"),
+        # -1 is padding (blocks of different widths); below it an index is out of range
+        (np.array([[0, -2]]), r"blocks\[0\] = \[0, -2\] has an index outside"),
+        (np.array([[-1, -1]]), r"blocks\[0\] holds only padding"),
         (np.array([[0, 1], [1, 2]]), r"index 1 appears more than once \(in blocks \[0, 1\]\)"),
         (np.array([0, 1, 2]), r"shape \(n_blocks, d\), got shape \(3,\)"),
         (np.array([[0.0, 1.0]]), r"integer indices, got dtype float64"),
