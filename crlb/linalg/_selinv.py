@@ -308,10 +308,10 @@ def inverse_diagonal_blocks(
     -------
     cov : ndarray, shape (n_blocks, d, d)
         ``cov[b]`` is ``F^{-1}[blocks[b]][:, blocks[b]]`` (units of squared
-        position, e.g. m^2); rows and columns of padding are 0. When ``F`` is singular it is the block of the
-        generalized inverse ``G = L^{-T} D^+ L^{-1}``: equal to the
-        pseudo-inverse's block for identifiable blocks, meaningless for the
-        others.
+        position, e.g. m^2); rows and columns of padding are 0. When ``F``
+        is singular it is the block of the generalized inverse
+        ``G = L^{-T} D^+ L^{-1}``: equal to the pseudo-inverse's block for
+        identifiable blocks, meaningless for the others.
     identifiable : ndarray of bool, shape (n_blocks,)
         False when a coordinate of the block is not identifiable (a null
         vector of ``F`` moves it, or ``F_kk G_kk > 1/rtol``): that block's
@@ -422,7 +422,6 @@ def _inverse_diagonal_blocks(F, blocks, *, rtol=DEFAULT_RTOL, method="auto", che
     scaled = np.diagonal(cov, axis1=1, axis2=2) * fdiag[np.where(valid, b, 0)]
     ok &= (identifiable(scaled, rtol) | ~valid).all(axis=1)
     return cov, ok, sym
-
 
 
 def certified_nullity(F) -> int:

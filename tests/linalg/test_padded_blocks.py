@@ -63,7 +63,7 @@ def test_uniform_blocks_unchanged():
     rng = np.random.default_rng(5)
     F = _chain(40, rng)
     b = np.arange(40).reshape(20, 2)
-    cov, ok = inverse_diagonal_blocks(sp.csr_array(F), b, method="sparse")
+    cov, _ = inverse_diagonal_blocks(sp.csr_array(F), b, method="sparse")
     Finv = np.linalg.inv(F)
     np.testing.assert_allclose(cov[3], Finv[6:8, 6:8], atol=1e-10)
 
