@@ -13,6 +13,8 @@ modality        f(diff)                                     unit of f
 ``bearing``     ``atan2(diff_y, diff_x)`` (azimuth)         rad
 ``elevation``   ``atan2(diff_z, hypot(diff_x, diff_y))``    rad
 ``rss``         ``P0 - 10 n_p log10 ||diff||``              dB
+``pseudorange`` ``||diff|| + b`` (clock bias ``b`` [m] of   m
+                the agent endpoint, :mod:`crlb.nuisance`)
 ==============  ==========================================  ===========
 
 The Fisher matrix only uses the outer product of the gradient, so the sign
@@ -53,6 +55,7 @@ __all__ = [
     "Bearing",
     "Elevation",
     "Modality",
+    "Pseudorange",
     "Range",
     "default_modalities",
     "norm",
@@ -136,6 +139,8 @@ class Modality:
 
     name: ClassVar[str] = ""
     edge_params: ClassVar[dict[str, float]] = {}
+    #: The measurement also holds the clock bias [m] of its agent endpoint (gradient 1).
+    clock_bias: ClassVar[bool] = False
 
     def value(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         """``f(diff)`` for differences of shape ``(L, D)``: shape ``(L,)``."""
@@ -161,6 +166,19 @@ class Range(Modality):
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         return unit(diff)
+
+
+@dataclass(frozen=True)
+class Pseudorange(Range):
+    """A range plus the agent's clock bias [m]: ``f = ||diff|| + b`` (GNSS, TOA, TDOA).
+
+    The position gradient is that of :class:`Range`; the bias ``b`` is a
+    nuisance parameter of the agent endpoint with gradient 1, eliminated in
+    :func:`crlb.network_bounds` (see :mod:`crlb.nuisance`).
+    """
+
+    name: ClassVar[str] = "pseudorange"
+    clock_bias: ClassVar[bool] = True
 
 
 @dataclass(frozen=True)
@@ -265,4 +283,4 @@ def _require_3d(diff: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def default_modalities() -> dict[str, Modality]:
     """The modality registry used when none is passed: name -> model."""
-    return {m.name: m for m in (Range(), Bearing(), Elevation(), RSS())}
+    return {m.name: m for m in (Range(), Bearing(), Elevation(), RSS(), Pseudorange())}

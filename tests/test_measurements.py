@@ -79,7 +79,7 @@ def test_elevation_needs_3d():
 
 
 def test_registry_names():
-    assert set(default_modalities()) == {"range", "bearing", "elevation", "rss"}
+    assert set(default_modalities()) == {"range", "bearing", "elevation", "rss", "pseudorange"}
 
 
 # ----------------------------------------------- extreme magnitudes (issue 11, class 4)
