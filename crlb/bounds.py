@@ -72,6 +72,15 @@ class PositionBounds:
     rmse : ndarray, shape (N,)
         ``sqrt(trace(covariance[k]))`` [m], the RMSE bound of each agent.
     localizable : ndarray of bool, shape (N,)
+    clock_rmse : ndarray, shape (N,)
+        Bound on the RMSE of each agent's clock bias [m] (its diagonal entry
+        of ``F^{-1}``, :mod:`crlb.nuisance`); NaN for an agent without
+        pseudorange links, ``inf`` for one that is not localizable.
+    uncertain_anchors : tuple
+        Labels of the anchors with a ``pos_sigma`` (node order).
+    anchor_covariance : ndarray, shape (A, d, d)
+        Posterior bound on each uncertain anchor's position [m^2] (its block
+        of ``F^{-1}``, after the measurements), at most its prior covariance.
 
     Examples
     --------
@@ -89,9 +98,22 @@ class PositionBounds:
     covariance: NDArray[np.float64]
     rmse: NDArray[np.float64]
     localizable: NDArray[np.bool_]
+    clock_rmse: NDArray[np.float64] | None = None
+    uncertain_anchors: tuple = ()
+    anchor_covariance: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
+        if self.clock_rmse is None:
+            object.__setattr__(self, "clock_rmse", np.full(len(self.rmse), np.nan))
+        if self.anchor_covariance is None:
+            d = self.covariance.shape[-1] if self.covariance.ndim == 3 else 0
+            object.__setattr__(self, "anchor_covariance", np.zeros((0, d, d)))
         freeze_arrays(self)
+
+    @property
+    def anchor_rmse(self) -> NDArray[np.float64]:
+        """``sqrt(trace(anchor_covariance[a]))`` [m]: the RMSE bound of each uncertain anchor."""
+        return np.sqrt(np.trace(self.anchor_covariance, axis1=1, axis2=2))
 
     @property
     def trace(self) -> float:
@@ -141,7 +163,16 @@ class PositionBounds:
             "covariance": json_ready(self.covariance),
             "trace": json_ready(self.trace),
             **json_ready(self.summary()),
+            "clock_rmse": _nan_none(self.clock_rmse),
+            "uncertain_anchors": [json_label(a) for a in self.uncertain_anchors],
+            "anchor_rmse": json_ready(self.anchor_rmse),
+            "anchor_covariance": json_ready(self.anchor_covariance),
         }
+
+
+def _nan_none(x: NDArray[np.float64]) -> list:
+    """Per-agent values for JSON: NaN (no such parameter) and inf (not localizable) are None."""
+    return [float(v) if np.isfinite(v) else None for v in x.tolist()]
 
 
 def rmse_summary(rmse: NDArray[np.float64], localizable: NDArray[np.bool_]) -> dict:
@@ -308,6 +339,23 @@ def position_bounds(
     blocks = _blocks(F.shape[0], dim)
     N = blocks.shape[0]
     labels = agent_labels(agents, N)
+    cov, ok = _block_inverse(F, blocks, rtol)
+    if not ok.all() and not allow_singular:
+        raise NotLocalizableError([labels[i] for i in np.flatnonzero(~ok)])
+    with np.errstate(over="ignore"):  # checked below: a bound beyond the float range
+        cov[~ok] = np.inf
+        rmse = np.sqrt(np.trace(cov, axis1=1, axis2=2))
+        total = float(np.sum(rmse[ok] ** 2))
+    _check_representable(labels, cov, rmse, ok, total)
+    return PositionBounds(agents=labels, covariance=cov, rmse=rmse, localizable=ok)
+
+
+def _block_inverse(F, blocks: NDArray[np.intp], rtol: float):
+    """Blocks of ``F^{-1}`` (``-1`` padding allowed) and which are identifiable, scale-free.
+
+    ``F`` is scaled to unit diagonal by powers of two (exact), inverted by
+    the dense or the selected inversion, and the blocks scaled back.
+    """
     e = _binary_scales(F)
     if sp.issparse(F):
         from crlb.linalg import inverse_diagonal_blocks
@@ -315,16 +363,10 @@ def position_bounds(
         cov, ok = inverse_diagonal_blocks(_scaled(F, e), blocks, rtol=rtol)
     else:
         cov, ok = dense_inverse_blocks(_scaled(F, e), blocks, rtol)
-    if not ok.all() and not allow_singular:
-        raise NotLocalizableError([labels[i] for i in np.flatnonzero(~ok)])
-    eb = e[blocks]
-    with np.errstate(over="ignore"):  # checked below: a bound beyond the float range
+    eb = np.where(blocks >= 0, e[np.maximum(blocks, 0)], 0)
+    with np.errstate(over="ignore"):  # the callers check: a bound beyond the float range
         cov = np.ldexp(np.asarray(cov, dtype=float), -(eb[:, :, None] + eb[:, None, :]))
-        cov[~ok] = np.inf
-        rmse = np.sqrt(np.trace(cov, axis1=1, axis2=2))
-        total = float(np.sum(rmse[ok] ** 2))
-    _check_representable(labels, cov, rmse, ok, total)
-    return PositionBounds(agents=labels, covariance=cov, rmse=rmse, localizable=ok)
+    return cov, ok
 
 
 def agent_labels(agents: Sequence[Hashable] | None, N: int) -> tuple:
@@ -432,10 +474,15 @@ def network_bounds(
     """
     from .fisher import links_fisher
     from .network import component_report, extract_links
+    from .nuisance import has_nuisance, links_joint_fisher
 
-    links = extract_links(G, modalities)
+    check_rtol(rtol)
+    links = extract_links(G, modalities, nuisance=True)
     if sparse is None:
         sparse = links.n_agents > 500
+    if has_nuisance(links, modalities):
+        F, layout = links_joint_fisher(links, noise, modalities, sparse=sparse)
+        return _joint_bounds(F, layout, links, allow_singular, rtol)
     F = links_fisher(links, noise, modalities, sparse=sparse)
     try:
         return position_bounds(
@@ -443,3 +490,46 @@ def network_bounds(
         )
     except NotLocalizableError as exc:
         raise NotLocalizableError(exc.agents, component_report(links)) from None
+
+
+def _joint_bounds(F, layout, links, allow_singular: bool, rtol: float) -> PositionBounds:
+    """Bounds from the joint ``F`` of :mod:`crlb.nuisance`: one block per position parameter.
+
+    Each agent's block holds its coordinates and its clock, so its block of
+    ``F^{-1}`` gives the position bound (the inverse of the EFIM's block) and
+    the clock bound at once; an agent is localizable iff every coordinate of
+    its block is identifiable.
+    """
+    from .network import component_report
+
+    N, d = layout.n_agents, layout.dim
+    cov, ok = _block_inverse(F, layout.blocks(), rtol)
+    labels, anchors = links.agents[:N], links.agents[N:]
+    if not ok[:N].all() and not allow_singular:
+        why = component_report(links)
+        if layout.n_clocks:
+            why += (
+                "; or an agent's clock bias is not identifiable (its pseudoranges leave the "
+                "clock and the position along one line confounded: it needs pseudoranges "
+                "from d + 1 directions, or other links fixing its position)"
+            )
+        raise NotLocalizableError([labels[i] for i in np.flatnonzero(~ok[:N])], why)
+    with np.errstate(over="ignore", invalid="ignore"):  # checked below
+        cov[~ok] = np.inf
+        pos = cov[:N, :d, :d]
+        rmse = np.sqrt(np.trace(pos, axis1=1, axis2=2))
+        total = float(np.sum(rmse[ok[:N]] ** 2))
+        clock = np.full(N, np.nan)
+        if layout.n_clocks:
+            has = layout.clock_index >= 0
+            clock[has] = np.sqrt(cov[:N, d, d][has])
+    _check_representable(labels, pos, rmse, ok[:N], total)
+    return PositionBounds(
+        agents=labels,
+        covariance=np.ascontiguousarray(pos),
+        rmse=rmse,
+        localizable=ok[:N],
+        clock_rmse=clock,
+        uncertain_anchors=anchors,
+        anchor_covariance=np.ascontiguousarray(cov[N:, :d, :d]),
+    )

@@ -16,15 +16,26 @@ Node attributes
     ``anchor``
         ``True`` for a node with a known position (default ``False``); a flag
         is a bool (Python's or numpy's), never ``"false"``, 0 or 1.
+    ``pos_sigma`` (anchors)
+        The anchor's position is known up to a Gaussian error: a standard
+        deviation [m] (isotropic) or a ``d x d`` covariance [m^2] (positive
+        definite; all zeros, or 0, the default: an exact anchor). The anchor
+        becomes a parameter with that prior and is eliminated
+        (:mod:`crlb.nuisance`).
+    ``prior_sigma`` (agents)
+        Prior information on the agent's position, in the same form (a
+        positive standard deviation [m] or a positive definite covariance
+        [m^2]): its inverse is added to the agent's block of ``F``.
 
 Edge attributes
     ``link_class``
         Key of the link's noise model, a string (default ``"default"``), e.g. ``"veh"``
         and ``"sat"`` for the paper's ``F = g_veh F_G^veh + g_sat F_G^sat``.
     ``modality``
-        ``"range"`` (default), ``"bearing"``, ``"elevation"`` or ``"rss"``
-        (see :mod:`crlb.measurements`); ``path_loss_exponent`` (a finite
-        number) for RSS.
+        ``"range"`` (default), ``"bearing"``, ``"elevation"``, ``"rss"`` or
+        ``"pseudorange"`` (see :mod:`crlb.measurements`); ``path_loss_exponent``
+        (a finite number) for RSS. A pseudorange link joins one agent (whose
+        clock bias it holds) to an anchor.
 
 Graph attribute
     ``torus``
@@ -82,6 +93,7 @@ from crlb._lib.nodelink import (
     edge_number,
     graph_from_node_link,
     position,
+    sigma_attribute,
     torus_sides,
 )
 from crlb._lib.quote import quote
@@ -163,6 +175,14 @@ class Links:
         Per-link model parameters (NaN where the modality does not use one).
     edges : sequence
         Edge labels ``(u, v)`` (agent first) for error messages.
+    n_uncertain : int
+        With ``nuisance=True``: the last ``n_uncertain`` of ``agents`` are
+        anchors with a ``pos_sigma`` (parameters with a prior), the others
+        are the agents.
+    prior : ndarray, shape (N, d, d), or None
+        Prior information ``Sigma^{-1}`` [1/m^2] on each position parameter
+        (``prior_sigma`` of agents, ``pos_sigma`` of uncertain anchors; zero
+        blocks where there is none); None when no node has one.
     """
 
     agents: tuple
@@ -177,9 +197,12 @@ class Links:
     modality_names: tuple
     params: dict
     edges: object
+    n_uncertain: int = 0
+    prior: NDArray[np.float64] | None = None
 
     @property
     def n_agents(self) -> int:
+        """Number of position parameters (agents, then uncertain anchors)."""
         return len(self.agents)
 
 
@@ -273,15 +296,31 @@ def _torus_box(G: nx.Graph, emb: int) -> NDArray[np.float64] | None:
     return box
 
 
-def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None) -> Links:
+def extract_links(
+    G: nx.Graph, modalities: Mapping[str, Modality] | None = None, *, nuisance: bool = False
+) -> Links:
     """Validate ``G`` and return its measurements as arrays (see :class:`Links`).
+
+    Parameters
+    ----------
+    G : networkx.Graph
+        The network (conventions in the module notes).
+    modalities : dict, optional
+        Extra or replacement measurement models.
+    nuisance : bool
+        Read ``pos_sigma`` and ``prior_sigma``: anchors with a ``pos_sigma``
+        become position parameters after the agents (``Links.n_uncertain``),
+        and ``Links.prior`` holds the priors' information. False (default):
+        every anchor is exact and priors are ignored (the paper's ``F``).
 
     Raises
     ------
     InvalidNetworkError
         Missing or non-finite ``pos``, mixed dimensions, a self-loop, linked
         nodes at the same position (the direction is undefined), an unknown
-        modality, or a graph without agents. The message names the node or edge.
+        modality, a pseudorange link that does not join one agent to an
+        anchor, a bad ``pos_sigma`` or ``prior_sigma``, or a graph without
+        agents. The message names the node or edge.
     """
     if not isinstance(G, nx.Graph):
         raise InvalidNetworkError(f"expected a networkx graph, got {type(G).__name__}")
@@ -296,8 +335,16 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
         )
     P, dim = _positions(G, nodes, anchor_mask)
     index = {n: i for i, n in enumerate(nodes)}
+    is_agent = ~anchor_mask
+    uncertain = np.zeros(len(nodes), dtype=bool)
+    prior = None
+    if nuisance:
+        uncertain, prior = _node_priors(G, nodes, anchor_mask, P, dim)
+    n_true = int(is_agent.sum())
     agent_index = np.full(len(nodes), -1, dtype=np.intp)
-    agent_index[~anchor_mask] = np.arange(int((~anchor_mask).sum()))
+    agent_index[is_agent] = np.arange(n_true)
+    agent_index[uncertain] = n_true + np.arange(int(uncertain.sum()))
+    anchor_mask = anchor_mask & ~uncertain  # from here: the exact anchors
 
     iu, iv, datas = _edge_arrays(G, index)
     loops = np.flatnonzero(iu == iv)
@@ -312,6 +359,7 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
     first = np.where(swap, iv, iu)[keep]
     second = np.where(swap, iu, iv)[keep]
     if not keep.all():
+        _check_dropped(registry, nodes, iu, iv, datas, ~keep)
         datas = [datas[i] for i in np.flatnonzero(keep)]
     labels = _EdgeLabels(nodes, first, second)
 
@@ -331,6 +379,9 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
                 edge=e,
                 param="modality",
             )
+        if registry[name].clock_bias:
+            sel = np.flatnonzero(modality_code == j)
+            _check_clock_links(sel, is_agent[first[sel]], is_agent[second[sel]], labels, name)
 
     with np.errstate(over="ignore"):  # refused just below: endpoints beyond 1.8e308 m apart
         diff = P[first] - P[second]
@@ -368,10 +419,11 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
             arr = params.setdefault(pname, np.full(len(labels), np.nan))
             arr[sel] = [_edge_float(datas[i], pname, default, labels[i]) for i in sel]
 
+    params_order = np.concatenate([np.flatnonzero(is_agent), np.flatnonzero(uncertain)])
     return Links(
-        agents=tuple(n for n, a in zip(nodes, anchor_mask) if not a),
+        agents=tuple(nodes[i] for i in params_order),
         dim=dim,
-        agent_pos=P[~anchor_mask, :dim].copy(),
+        agent_pos=P[params_order, :dim].copy(),
         k=agent_index[first],
         m=agent_index[second],
         diff=diff,
@@ -381,7 +433,120 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
         modality_names=modality_names,
         params=params,
         edges=labels,
+        n_uncertain=int(uncertain.sum()),
+        prior=prior,
     )
+
+
+def _check_clock_links(sel, first_agent, second_agent, labels, name: str) -> None:
+    """A clock-bias link joins exactly one agent (the clock's owner) to an anchor."""
+    bad = np.flatnonzero(first_agent == second_agent)
+    if not bad.size:
+        return
+    i = int(sel[bad[0]])
+    e = labels[i]
+    if first_agent[bad[0]]:
+        why = "joins two agents: whose clock bias would it hold? (an agent measures it to anchors)"
+    else:
+        why = "joins two anchors: there is no agent clock bias to hold"
+    raise InvalidNetworkError(f"edge {e!r}: the {name} link {why}", edge=e, param="modality")
+
+
+def _check_dropped(registry, nodes, iu, iv, datas, dropped) -> None:
+    """The links between exact anchors are dropped; a clock-bias link there is an error."""
+    for i in np.flatnonzero(dropped):
+        name = datas[i].get("modality", "range") if datas[i] else "range"
+        if isinstance(name, str) and name in registry and registry[name].clock_bias:
+            _check_clock_links(
+                np.array([0]),
+                np.array([False]),
+                np.array([False]),
+                [(nodes[iu[i]], nodes[iv[i]])],
+                name,
+            )
+
+
+def _node_priors(G: nx.Graph, nodes: list, anchor_mask, P, dim: int):
+    """Uncertain anchors (``pos_sigma`` > 0) and the prior information of every parameter.
+
+    Returns the mask of uncertain anchors (node order) and the ``(N, d, d)``
+    information ``Sigma^{-1}`` in parameter order (agents, then uncertain
+    anchors), or None when no node has a prior.
+    """
+    infos: dict[int, NDArray[np.float64]] = {}
+    uncertain = np.zeros(len(nodes), dtype=bool)
+    for i, (n, data) in enumerate(G._node.items()):
+        if not data or ("pos_sigma" not in data and "prior_sigma" not in data):
+            continue
+        anchor = bool(anchor_mask[i])
+        key, wrong = ("pos_sigma", "prior_sigma") if anchor else ("prior_sigma", "pos_sigma")
+        if wrong in data:
+            other = "an anchor" if anchor else "an agent"
+            use = "pos_sigma (anchors)" if anchor else "prior_sigma (agents)"
+            raise InvalidNetworkError(
+                f"node {n!r}: {other} takes {use}, not {wrong!r}", node=n, param=wrong
+            )
+        if key not in data:
+            continue
+        info = _information(n, key, data[key], dim, anchor)
+        if info is None:  # an exact anchor
+            continue
+        if anchor and P.shape[1] > dim and np.any(P[i, dim:] != 0):
+            raise InvalidNetworkError(
+                f"node {n!r}: an uncertain anchor (pos_sigma) must lie in the agents' "
+                f"{dim}-D space; a {P.shape[1]}-D anchor with {dim}-D agents is not supported",
+                node=n,
+                param=key,
+            )
+        uncertain[i] = anchor
+        infos[i] = info
+    if not infos:
+        return uncertain, None
+    order = np.concatenate([np.flatnonzero(~anchor_mask), np.flatnonzero(uncertain)])
+    where = {int(i): r for r, i in enumerate(order)}
+    prior = np.zeros((order.size, dim, dim))
+    for i, info in infos.items():
+        prior[where[i]] = info
+    return uncertain, prior
+
+
+def _information(n, key: str, value, dim: int, anchor: bool) -> NDArray[np.float64] | None:
+    """``Sigma^{-1}`` of a ``pos_sigma``/``prior_sigma`` value; None for an exact anchor."""
+    try:
+        v = sigma_attribute(key, value)
+    except InvalidNetworkError as exc:
+        raise InvalidNetworkError(f"node {n!r}: {exc}", node=n, param=key) from None
+    if isinstance(v, float):
+        C = np.eye(dim) * (v * v)
+        if v == 0.0 and anchor:
+            return None
+    else:
+        C = np.array(v)
+        if C.shape != (dim, dim):
+            raise InvalidNetworkError(
+                f"node {n!r}: {key!r} is a {C.shape[0]} x {C.shape[0]} covariance but the "
+                f"agents are {dim}-D",
+                node=n,
+                param=key,
+            )
+        if anchor and not C.any():
+            return None
+    what = "an exact anchor" if anchor else "anchor=True for a known position"
+    try:
+        L = np.linalg.cholesky(C)
+        info = np.linalg.inv(L).T @ np.linalg.inv(L)
+        ok = bool(np.all(np.isfinite(info))) and np.all(np.linalg.eigvalsh(C) > 0)
+    except np.linalg.LinAlgError:
+        ok = False
+    if not ok:
+        raise InvalidNetworkError(
+            f"node {n!r}: {key!r} = {value!r:.80} is singular (or too small to invert): a "
+            f"direction known exactly is not supported; give it a small variance, or use "
+            f"{'0 for ' if anchor else ''}{what}",
+            node=n,
+            param=key,
+        )
+    return 0.5 * (info + info.T)
 
 
 def _edge_arrays(G: nx.Graph, index: dict):

@@ -25,6 +25,10 @@ checked by :func:`crlb.network.extract_links`):
   the same pair): a repeated measurement needs ``"multigraph": true``, where
   each edge is one measurement and only a repeated ``(source, target, key)``
   is an error. ``key`` (multigraphs): a string or an integer, or absent.
+- ``pos_sigma`` (anchors) and ``prior_sigma`` (agents): a standard deviation
+  [m] (a number >= 0, finite), or a covariance [m^2] as a square array of
+  arrays of numbers (2 x 2 or 3 x 3), symmetric and positive semidefinite
+  (:func:`sigma_attribute`).
 - ``link_class`` and ``modality``: strings; the numeric edge parameters the
   caller names (``path_loss_exponent``): finite numbers.
 - graph attribute ``torus``: absent, null or false (no torus), or a positive
@@ -74,6 +78,7 @@ __all__ = [
     "graph_from_node_link",
     "link_name",
     "position",
+    "sigma_attribute",
     "torus_sides",
 ]
 
@@ -159,6 +164,80 @@ def position(value: Any) -> tuple[float, ...]:
             f"'pos' is beyond {MAX_COORDINATE:g} m from the origin: {quote(value)}"
         )
     return coords
+
+
+#: Relative tolerance of the symmetry and PSD checks of a covariance attribute.
+SIGMA_RTOL = 1e-12
+
+
+def sigma_attribute(key: str, value: Any) -> float | tuple[tuple[float, ...], ...]:
+    """A ``pos_sigma`` or ``prior_sigma`` attribute: a standard deviation [m] or a covariance.
+
+    Parameters
+    ----------
+    key : str
+        The attribute's name, for the message.
+    value
+        A number >= 0 (isotropic standard deviation [m]), or a square 2 x 2
+        or 3 x 3 array of arrays of numbers (a covariance [m^2]).
+
+    Returns
+    -------
+    float or tuple of tuples of float
+
+    Raises
+    ------
+    InvalidNetworkError
+        Not a number or a square array of numbers (a bool or a numeric string
+        is not a number), negative, not finite, not symmetric (beyond
+        :data:`SIGMA_RTOL` of its largest entry) or not positive semidefinite.
+
+    Examples
+    --------
+    >>> sigma_attribute("pos_sigma", 0.5), sigma_attribute("pos_sigma", [[1, 0], [0, 4]])
+    (0.5, ((1.0, 0.0), (0.0, 4.0)))
+    >>> sigma_attribute("pos_sigma", [[1, 2], [2, 1]])
+    Traceback (most recent call last):
+    ...
+    crlb.errors.InvalidNetworkError: 'pos_sigma' is not positive semidefinite (eigenvalue -1 < 0)
+    """
+    if is_real(value):
+        x = _finite(key, value)
+        if x < 0:
+            raise InvalidNetworkError(f"'{key}' must be >= 0 [m], got {quote(value)}")
+        return x
+    rows = value.tolist() if isinstance(value, np.ndarray) else value
+    shape_msg = (
+        f"'{key}' must be a standard deviation [m] (a number) or a 2 x 2 or 3 x 3 "
+        f"covariance [m^2] (an array of arrays of numbers), got {quote(value)}"
+    )
+    if not isinstance(rows, (list, tuple)) or len(rows) not in (2, 3):
+        raise InvalidNetworkError(shape_msg)
+    if not all(isinstance(r, (list, tuple)) and len(r) == len(rows) for r in rows):
+        raise InvalidNetworkError(shape_msg)
+    for x in (x for r in rows for x in r):
+        if not is_real(x):
+            raise InvalidNetworkError(f"'{key}' must hold numbers, got {quote(x)}")
+    C = np.array([[_finite(key, x) for x in r] for r in rows])
+    scale = float(np.abs(C).max())
+    if np.abs(C - C.T).max() > SIGMA_RTOL * scale:
+        raise InvalidNetworkError(f"'{key}' is not symmetric: {quote(value)}")
+    low = float(np.linalg.eigvalsh(0.5 * (C + C.T)).min())
+    if low < -SIGMA_RTOL * scale * len(rows):
+        raise InvalidNetworkError(
+            f"'{key}' is not positive semidefinite (eigenvalue {low:.3g} < 0)"
+        )
+    return tuple(tuple(float(x) for x in r) for r in C)
+
+
+def _finite(key: str, value: Any) -> float:
+    try:
+        x = float(value)
+    except OverflowError:
+        x = math.inf
+    if not math.isfinite(x):
+        raise InvalidNetworkError(f"'{key}' must be finite, got {quote(value)}")
+    return x
 
 
 def link_name(key: str, value: Any) -> str:
@@ -353,6 +432,7 @@ def _graph_attributes(where: _Where, attrs: Any) -> dict:
 
 
 _MISSING = object()
+_SIGMA_KEYS = ("pos_sigma", "prior_sigma")
 
 
 def _add_nodes(G: nx.Graph, where: _Where, nodes: list) -> dict[Hashable, int]:
@@ -394,6 +474,11 @@ def _add_nodes(G: nx.Graph, where: _Where, nodes: list) -> dict[Hashable, int]:
             attrs["pos"] = _checked_attribute(where, i, n, "pos", pos, position)
         if "anchor" in attrs and type(attrs["anchor"]) is not bool:
             _checked_attribute(where, i, n, "anchor", attrs["anchor"], anchor_flag)
+        for key in _SIGMA_KEYS:
+            if key in attrs:
+                attrs[key] = _checked_attribute(
+                    where, i, n, key, attrs[key], lambda v, key=key: sigma_attribute(key, v)
+                )
         checked.append((n, attrs))
     G.add_nodes_from(checked)
     return index
