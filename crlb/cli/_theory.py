@@ -19,6 +19,7 @@ __all__ = [
     "add_derive",
     "add_g",
     "add_mobile",
+    "nuisance_text",
     "run_bound",
     "run_derive",
     "run_g",
@@ -93,7 +94,44 @@ def run_bound(args: argparse.Namespace) -> None:
     b = network_bounds(G, noise, sparse=args.sparse, allow_singular=args.allow_singular)
     payload = b.to_dict()
     payload["network"] = args.network
-    emit(args, payload, bounds_text(b))
+    emit(args, payload, bounds_text(b) + nuisance_text(b))
+
+
+def nuisance_text(b, limit: int = 50) -> str:
+    """The clock-bias and uncertain-anchor bounds of ``b`` as text ('' when there are none).
+
+    Examples
+    --------
+    >>> import networkx as nx
+    >>> from crlb import Gaussian, network_bounds
+    >>> G = nx.Graph()
+    >>> G.add_node("u", pos=(0.0, 0.0))
+    >>> for i, p in enumerate([(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0)]):
+    ...     G.add_node(i, pos=p, anchor=True, pos_sigma=0.5 if i == 1 else 0.0)
+    ...     G.add_edge("u", i, modality="pseudorange")
+    >>> print(nuisance_text(network_bounds(G, Gaussian(1.0))))
+    <BLANKLINE>
+           agent   clock RMSE bound [m]
+               u               0.707107
+    <BLANKLINE>
+    uncertain anchor  RMSE bound [m]
+                   1        0.707107
+    """
+    lines: list[str] = []
+    has = ~np.isnan(b.clock_rmse)
+    if has.any():
+        lines += ["", f"{'agent':>12} {'clock RMSE bound [m]':>22}"]
+        rows = [(a, r) for a, r, h in zip(b.agents, b.clock_rmse, has) if h]
+        lines += [f"{a!s:>12} {r:22.6g}" for a, r in rows[:limit]]
+        if len(rows) > limit:
+            lines.append(f"{'...':>12} ({len(rows) - limit} more; use --json for all)")
+    if b.uncertain_anchors:
+        lines += ["", f"{'uncertain anchor':>16} {'RMSE bound [m]':>15}"]
+        pairs = list(zip(b.uncertain_anchors, b.anchor_rmse))
+        lines += [f"{a!s:>16} {r:15.6g}" for a, r in pairs[:limit]]
+        if len(pairs) > limit:
+            lines.append(f"{'...':>16} ({len(pairs) - limit} more; use --json for all)")
+    return "\n".join(lines)
 
 
 def add_mobile(p: argparse.ArgumentParser) -> None:
