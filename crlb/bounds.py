@@ -424,7 +424,10 @@ def network_bounds(
     G : networkx.Graph
         The network (conventions in :mod:`crlb.network`: node attribute
         ``pos`` [m], ``anchor=True`` for anchors, edge attributes
-        ``link_class`` and ``modality``).
+        ``link_class`` and ``modality``). Pseudorange links (a clock bias
+        per agent), anchors with ``pos_sigma`` and agents with
+        ``prior_sigma`` add nuisance parameters and priors, eliminated
+        exactly (:mod:`crlb.nuisance`).
     noise : noise model or dict
         One model of :mod:`crlb.noise` for every link, or
         ``{link_class: model}``.
@@ -446,7 +449,10 @@ def network_bounds(
     -------
     PositionBounds
         Per-agent covariance blocks [m^2], RMSE bounds [m] and localizability,
-        in the graph's node order of the agents.
+        in the graph's node order of the agents; with nuisance parameters
+        also ``clock_rmse`` [m] and the posterior ``anchor_covariance``
+        [m^2] of the uncertain anchors. An agent is localizable iff its
+        position and its clock are identifiable.
 
     Raises
     ------

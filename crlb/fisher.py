@@ -372,6 +372,12 @@ def fisher_matrix(
 ) -> NDArray[np.float64] | sp.csr_array:
     """Fisher matrix ``F = sum_c g(p_c) F_G^c`` of the agents' positions.
 
+    The positions only, every other parameter known: a pseudorange counts as
+    a range with a known clock, anchors are exact and priors are left out.
+    :func:`crlb.nuisance.joint_fisher_matrix` adds the clock biases, the
+    uncertain anchors and the priors, :func:`crlb.nuisance.efim` eliminates
+    them, and :func:`crlb.network_bounds` uses them.
+
     Parameters
     ----------
     G : networkx.Graph
