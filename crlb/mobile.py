@@ -107,6 +107,7 @@ from crlb.linalg import (
 from .bounds import PositionBounds, agent_labels, rmse_summary
 from .errors import InvalidNetworkError, InvalidParameterError
 from .fisher import links_fisher
+from .measurements import default_modalities
 from .network import Links, extract_links, network_from_data
 
 __all__ = [
@@ -285,6 +286,7 @@ def _step_links(graphs: Iterable[nx.Graph], modalities) -> list[Links]:
     for i, G in enumerate(graphs):
         try:
             links = extract_links(G, modalities)
+            _refuse_nuisance(G, links, modalities)
         except InvalidNetworkError as exc:
             raise InvalidNetworkError(f"graphs[{i}] (step t = {i + 1}): {exc}") from None
         if out:
@@ -300,6 +302,17 @@ def _step_links(graphs: Iterable[nx.Graph], modalities) -> list[Links]:
                 )
         out.append(links)
     return out
+
+
+def _refuse_nuisance(G: nx.Graph, links: Links, modalities) -> None:
+    """Clock biases, uncertain anchors and priors are static-only for now (crlb.nuisance)."""
+    registry = {**default_modalities(), **(modalities or {})}
+    clock = any(registry[name].clock_bias for name in links.modality_names)
+    if clock or any("pos_sigma" in d or "prior_sigma" in d for d in G._node.values()):
+        raise InvalidNetworkError(
+            "pseudorange links, pos_sigma and prior_sigma (crlb.nuisance) are not supported "
+            "by the mobile bound yet; use network_bounds for one step"
+        )
 
 
 def _agent_difference(ref: tuple, got: tuple) -> str:
