@@ -14,7 +14,7 @@ tenth of the radius (``pos_sigma``). The script prints, for N = 1e3 .. 1e5:
 * the selected inversion alone of the same joint F with each clock inside
   its agent's block (crlb's layout) and as its own block (``[clock, -1]``):
   the layout choice;
-* where it fits (N <= 4000), the dense route: the EFIM as a dense Schur
+* where it fits (N <= 2000), the dense route: the EFIM as a dense Schur
   complement (:func:`crlb.nuisance.efim`) and ``numpy.linalg.inv``, with the
   largest relative difference of the bounds.
 
@@ -98,7 +98,7 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     args = parser.parse_args(argv)
-    sizes = [1000, 4000] if args.quick else [1000, 4000, 10_000, 100_000]
+    sizes = [1000, 4000] if args.quick else [1000, 2000, 10_000, 100_000]
     noise = Gaussian(1.0)
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     network_bounds(network(300), noise, sparse=True, allow_singular=True)  # compile
@@ -116,7 +116,7 @@ def main(argv=None) -> None:
         t_sep, _ = timed(inverse_diagonal_blocks, F, apart, repeat=reps)
         n_clock = int(np.count_nonzero(~np.isnan(b.clock_rmse)))
         note = ""
-        if n <= 2000 or (n <= 4000 and not args.quick):
+        if n <= 2000:
             t_dense, rmse = dense_route(G, noise)
             ok = b.localizable
             err = np.max(np.abs(b.rmse[ok] - rmse[ok]) / rmse[ok])
