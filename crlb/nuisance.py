@@ -168,17 +168,13 @@ def links_joint_fisher(
     w = link_weights(links, noise)
     F = assemble(links, grads, w, sparse=sparse)  # the positions: the paper's F over P nodes
     P, d, N = links.n_agents, links.dim, links.n_agents - links.n_uncertain
-    clock = _clock_links(links, modalities)
-    k, m = links.k[clock], links.m[clock]
-    owner = np.where(k < N, k, m)  # the agent endpoint (extract_links checked there is one)
+    has = clock_owners(links, modalities)
     clock_index = np.full(N, -1, dtype=np.intp)
-    has = np.zeros(N, dtype=bool)
-    has[owner] = True
     clock_index[has] = d * P + np.arange(int(has.sum()))
     layout = JointLayout(dim=d, n_agents=N, n_uncertain=links.n_uncertain, clock_index=clock_index)
     if links.prior is None and not has.any():
         return F, layout
-    rows, cols, vals = _clock_entries(k, m, grads[clock], w[clock], clock_index[owner], P)
+    rows, cols, vals = clock_entries(links, grads, w, clock_index, modalities)
     if not sparse:
         out = np.zeros((layout.size, layout.size))
         out[: d * P, : d * P] = F
@@ -199,6 +195,42 @@ def links_joint_fisher(
     )
     J.sum_duplicates()
     return J, layout
+
+
+def clock_owners(links: Links, modalities=None) -> NDArray[np.bool_]:
+    """Which agents (the first ``N - n_uncertain`` of ``links.agents``) have a clock-bias link."""
+    N = links.n_agents - links.n_uncertain
+    clock = _clock_links(links, modalities)
+    k, m = links.k[clock], links.m[clock]
+    has = np.zeros(N, dtype=bool)
+    has[np.where(k < N, k, m)] = True  # the agent endpoint (extract_links checked there is one)
+    return has
+
+
+def clock_entries(links: Links, gradients, weights, clock_index, modalities=None):
+    """COO entries (both triangles) that the clock biases add to the joint Fisher matrix.
+
+    Parameters
+    ----------
+    links : Links
+        From :func:`crlb.network.extract_links` (``nuisance=True`` or not).
+    gradients, weights : ndarray
+        Per link, :func:`crlb.fisher.link_gradients` and :func:`crlb.fisher.link_weights`.
+    clock_index : ndarray of int, shape (N,)
+        Row of each agent's clock in the joint matrix (every agent with a
+        clock-bias link needs one).
+
+    Returns
+    -------
+    rows, cols, vals : ndarray
+        ``w [u; 1][u; 1]^T`` of every clock-bias link, minus the
+        position-position part (already in :func:`crlb.fisher.assemble`).
+    """
+    N = links.n_agents - links.n_uncertain
+    clock = _clock_links(links, modalities)
+    k, m = links.k[clock], links.m[clock]
+    col = np.asarray(clock_index)[np.where(k < N, k, m)]
+    return _clock_entries(k, m, gradients[clock], weights[clock], col, links.n_agents)
 
 
 def _clock_entries(k, m, grads, w, col, P: int):
