@@ -311,7 +311,8 @@ def _refuse_nuisance(G: nx.Graph, links: Links, modalities) -> None:
     if clock or any("pos_sigma" in d or "prior_sigma" in d for d in G._node.values()):
         raise InvalidNetworkError(
             "pseudorange links, pos_sigma and prior_sigma (crlb.nuisance) are not supported "
-            "by the mobile bound yet; use network_bounds for one step"
+            "by the mobile bound yet: use crlb.mobile_clock.mobile_clock_bounds for "
+            "pseudoranges, network_bounds for one step"
         )
 
 
