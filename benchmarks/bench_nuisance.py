@@ -20,6 +20,12 @@ tenth of the radius (``pos_sigma``). The script prints, for N = 1e3 .. 1e5:
 
 Target (issue 12): exact per-agent bounds with clocks and uncertain anchors
 for N = 1e5 in under 10 s.
+
+``--clock-cost``: instead, what estimating a receiver clock costs the vehicles
+of the paper's Section VI scenario (``crlb.vehicular.Scenario()`` defaults,
+seed 0): the satellite links become pseudoranges with a random-walk clock per
+vehicle (:func:`crlb.mobile_clock.mobile_clock_bounds`, several drifts per
+step), against the same links with known clocks (:func:`crlb.mobile_bounds`).
 """
 
 from __future__ import annotations
@@ -94,10 +100,50 @@ def dense_route(G, noise):
     return seconds, np.sqrt(np.diag(inv)[:n] + np.diag(inv)[n:])
 
 
+def clock_cost(n_steps: int = 100) -> None:
+    """Mean full / causal RMSE bound of the Section VI vehicles with and without clocks."""
+    from crlb.mobile_clock import mobile_clock_bounds
+    from crlb.vehicular import Scenario, scenario_bounds, simulate
+
+    sc = Scenario(n_steps=n_steps)
+    sim = simulate(sc, rng=0)
+    graphs = sim.graphs()
+    noise = sc.noise_models()
+    t, known = timed(scenario_bounds, sim)  # known clocks, the prior fix on the first step
+    print(f"Section VI scenario: {sim.n_vehicles} vehicles, {n_steps} steps, "
+          f"{sim.mean_satellites_seen():.2f} satellites seen per vehicle and step")  # fmt: skip
+    print(f"{'clock':>22} {'full RMSE [m]':>14} {'causal RMSE [m]':>16} {'clock RMSE [m]':>15} "
+          f"{'time [s]':>9}")  # fmt: skip
+    print(f"{'known':>22} {np.mean(known.full_rmse):14.3f} {np.mean(known.causal_rmse):16.3f} "
+          f"{'-':>15} {t:9.2f}")  # fmt: skip
+    pseudo = []
+    for t, G in enumerate(graphs):
+        H = G.copy()
+        if t == 0:  # the scenario's coarse first fix, as scenario_bounds adds it
+            for v in range(sim.n_vehicles):
+                H.nodes[v]["prior_sigma"] = sc.prior_sigma
+        for *_, d in H.edges(data=True):
+            if d.get("link_class") == "sat":
+                d["modality"] = "pseudorange"
+        pseudo.append(H)
+    for drift in (0.01, 0.1, 1.0, 10.0):
+        t, b = timed(mobile_clock_bounds, pseudo, noise, sigma_ins=sc.sigma_ins, dt=sc.dt,
+                     clock_drift=drift)  # fmt: skip
+        pos = b.positions
+        clock = b.full_clock_rmse[~np.isnan(b.full_clock_rmse)]
+        print(f"{f'random walk {drift:g} m/step':>22} {np.mean(pos.full_rmse):14.3f} "
+              f"{np.mean(pos.causal_rmse):16.3f} {np.mean(clock):15.3f} "
+              f"{t:9.2f}")  # fmt: skip
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
+    parser.add_argument("--clock-cost", action="store_true", help="the Section VI clock cost")
     args = parser.parse_args(argv)
+    if args.clock_cost:
+        clock_cost(20 if args.quick else 100)
+        return
     sizes = [1000, 4000] if args.quick else [1000, 2000, 10_000, 100_000]
     noise = Gaussian(1.0)
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")

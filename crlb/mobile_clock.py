@@ -18,7 +18,9 @@ recursions of :mod:`crlb.linalg` give the full (smoothing) and the causal
 (filtering) bounds as in :func:`crlb.mobile_bounds`; the position bound of
 each step is the inverse of that step's EFIM (clocks eliminated).
 
-A vehicle without any pseudorange link has no clock: its row is a decoupled
+A ``prior_sigma`` on a vehicle in a step's graph adds its information to that
+step (the coarse first fix of :mod:`crlb.vehicular`'s scenario); ``pos_sigma``
+is refused. A vehicle without any pseudorange link has no clock: its row is a decoupled
 placeholder (unit information, never reported). Localizability is that of
 the position alone: a clock not yet observed (no pseudorange so far) does not
 make a position fixed by ranges unlocalizable; ``clock_rmse`` is ``inf`` there.
@@ -63,7 +65,7 @@ from crlb.linalg import (
 )
 
 from .errors import InvalidNetworkError, InvalidParameterError
-from .fisher import assemble, link_gradients, link_weights
+from .fisher import add_diagonal_blocks, assemble, link_gradients, link_weights
 from .mobile import MobileBounds, displacement_sigma
 from .network import Links, extract_links
 from .nuisance import clock_entries, clock_owners
@@ -111,10 +113,10 @@ def _steps(graphs, modalities) -> list[Links]:
     steps = []
     for i, G in enumerate(list(graphs)):
         try:
-            links = extract_links(G, modalities)
-            if any("pos_sigma" in d or "prior_sigma" in d for d in G._node.values()):
+            links = extract_links(G, modalities, nuisance=True)
+            if links.n_uncertain:
                 raise InvalidNetworkError(
-                    "pos_sigma and prior_sigma are not supported by the mobile bound"
+                    "uncertain anchors (pos_sigma) are not supported by the mobile bound"
                 )
         except InvalidNetworkError as exc:
             raise InvalidNetworkError(f"graphs[{i}] (step t = {i + 1}): {exc}") from None
@@ -139,6 +141,8 @@ def _step_information(steps: list[Links], noise, modalities, owners) -> NDArray[
         grads = link_gradients(links, modalities)
         w = link_weights(links, noise)
         out[t, : d * N, : d * N] = assemble(links, grads, w)
+        if links.prior is not None:  # prior_sigma: a fix of that step (the first, usually)
+            add_diagonal_blocks(out[t, : d * N, : d * N], links.prior, out=out[t, : d * N, : d * N])
         rows, cols, vals = clock_entries(links, grads, w, clock_index, modalities)
         np.add.at(out[t], (rows, cols), vals)
         out[t, clock_index[~owners], clock_index[~owners]] = 1.0  # placeholders, decoupled
@@ -206,7 +210,7 @@ def mobile_clock_bounds(
     ------
     InvalidNetworkError
         A graph breaks the conventions (a pseudorange between two agents, ...),
-        carries ``pos_sigma`` or ``prior_sigma``, or the steps differ in agents.
+        has an anchor with ``pos_sigma``, or the steps differ in agents.
     InvalidParameterError
         Invalid INS or clock parameters.
 

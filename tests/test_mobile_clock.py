@@ -130,7 +130,24 @@ def test_bad_input():
         mobile_clock_bounds([G], Gaussian(1.0), sigma_displacement=0.3, clock_drift=0.0)
     H = G.copy()
     H.nodes["mast"]["pos_sigma"] = 1.0
-    with pytest.raises(InvalidNetworkError, match=r"graphs\[1\].*pos_sigma"):
+    with pytest.raises(InvalidNetworkError, match=r"graphs\[1\].*\(pos_sigma\)"):
         mobile_clock_bounds([G, H], Gaussian(1.0), sigma_displacement=0.3, clock_drift=0.1)
     with pytest.raises(InvalidParameterError, match="single graph"):
         mobile_clock_bounds(G, Gaussian(1.0), sigma_displacement=0.3, clock_drift=0.1)
+
+
+def test_a_prior_on_the_first_step_is_the_scenario_prior():
+    from crlb.vehicular import Scenario, scenario_bounds, simulate
+
+    sc = Scenario(n_steps=4, vehicles_per_lane=2, radius=30.0)
+    sim = simulate(sc, rng=0)
+    graphs = sim.graphs()
+    for v in range(sim.n_vehicles):
+        graphs[0].nodes[v]["prior_sigma"] = sc.prior_sigma
+    b = mobile_clock_bounds(
+        graphs, sc.noise_models(), sigma_ins=sc.sigma_ins, dt=sc.dt, clock_drift=1.0
+    )
+    r = scenario_bounds(sim)
+    # no pseudorange: the vehicular route (its own prior blocks) to round-off
+    np.testing.assert_allclose(b.positions.full_rmse, r.full_rmse, rtol=1e-9)
+    np.testing.assert_allclose(b.positions.causal_rmse, r.causal_rmse, rtol=1e-9)
