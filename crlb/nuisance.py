@@ -182,18 +182,17 @@ def links_joint_fisher(
             add_diagonal_blocks(out[: d * P, : d * P], links.prior, out=out[: d * P, : d * P])
         np.add.at(out, (rows, cols), vals)
         return out, layout
-    if links.prior is not None:
+    if links.prior is not None:  # on the diagonal blocks, inside F's pattern: a CSR sum
         pr, pc, pv = _prior_entries(links.prior, P)
-        rows, cols, vals = (np.concatenate(a) for a in ((rows, pr), (cols, pc), (vals, pv)))
-    coo = F.tocoo()
-    J = sp.csr_array(
-        (
-            np.concatenate([coo.data, vals]),
-            (np.concatenate([coo.row, rows]), np.concatenate([coo.col, cols])),
-        ),
-        shape=(layout.size, layout.size),
-    )
-    J.sum_duplicates()
+        F = sp.csr_array(F + sp.csr_array((pv, (pr, pc)), shape=F.shape))
+    if not has.any():
+        return F, layout
+    # the clock columns come after every position column: stack the blocks (no re-sort of F)
+    n = d * P
+    M = sp.csr_array((vals, (rows, cols)), shape=(layout.size, layout.size))  # duplicates summed
+    top = sp.hstack([F, sp.csr_array(M[:n][:, n:])], format="csr")
+    J = sp.csr_array(sp.vstack([top, sp.csr_array(M[n:])], format="csr"))
+    J.sort_indices()
     return J, layout
 
 
