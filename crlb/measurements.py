@@ -6,16 +6,16 @@ difference ``diff = x_k - x_m``, so the gradient with respect to ``x_m`` is minu
 the gradient with respect to ``x_k``; :meth:`Modality.gradient` returns the latter,
 batch-first, for an array of differences of shape ``(L, D)``.
 
-==============  ==========================================  ===========
-modality        f(diff)                                     unit of f
-==============  ==========================================  ===========
-``range``       ``||diff||`` (time of arrival)              m
-``bearing``     ``atan2(diff_y, diff_x)`` (azimuth)         rad
-``elevation``   ``atan2(diff_z, hypot(diff_x, diff_y))``    rad
-``rss``         ``P0 - 10 n_p log10 ||diff||``              dB
-``pseudorange`` ``||diff|| + b`` (clock bias ``b`` [m] of   m
-                the agent endpoint, :mod:`crlb.nuisance`)
-==============  ==========================================  ===========
+===============  ==========================================  ===========
+modality         f(diff)                                     unit of f
+===============  ==========================================  ===========
+``range``        ``||diff||`` (time of arrival)              m
+``bearing``      ``atan2(diff_y, diff_x)`` (azimuth)         rad
+``elevation``    ``atan2(diff_z, hypot(diff_x, diff_y))``    rad
+``rss``          ``P0 - 10 n_p log10 ||diff||``              dB
+``pseudorange``  ``||diff|| + b``, ``b`` the agent's clock   m
+                 bias (:mod:`crlb.nuisance`)
+===============  ==========================================  ===========
 
 The Fisher matrix only uses the outer product of the gradient, so the sign
 convention of ``diff`` (k minus m or m minus k) does not matter.
