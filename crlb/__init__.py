@@ -13,6 +13,7 @@ bound, a cooperative particle filter and design tools.
 ((25,), True)
 """
 
+from .array_network import ArrayNetwork, array_network, network_from_adjacency, radius_network
 from .bounds import PositionBounds, network_bounds, position_bounds
 from .errors import (
     CrlbError,
@@ -51,6 +52,7 @@ __version__ = "0.2.0.dev0"
 
 __all__ = [
     "RSS",
+    "ArrayNetwork",
     "Bearing",
     "CrlbError",
     "Elevation",
@@ -75,6 +77,7 @@ __all__ = [
     "agents",
     "anchor_law",
     "anchors",
+    "array_network",
     "fisher_information",
     "fisher_matrix",
     "geometry_matrix",
@@ -84,7 +87,9 @@ __all__ = [
     "mobile_bounds",
     "mobile_fisher",
     "network_bounds",
+    "network_from_adjacency",
     "position_bounds",
+    "radius_network",
     "random_network",
     "read_mobile",
     "read_network",

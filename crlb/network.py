@@ -68,11 +68,11 @@ from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
 from itertools import chain
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from crlb._lib.files import MAX_DATA_BYTES, read_json
 from crlb._lib.jsonio import numpy_default
@@ -90,6 +90,9 @@ from crlb._lib.validate import integer, positive
 
 from .errors import InvalidNetworkError, InvalidParameterError
 from .measurements import Modality, default_modalities
+
+if TYPE_CHECKING:
+    from .array_network import ArrayNetwork
 
 __all__ = [
     "Links",
@@ -123,6 +126,10 @@ def agents(G: nx.Graph) -> list[Hashable]:
     InvalidNetworkError
         A node's ``anchor`` attribute is not a bool.
     """
+    from .array_network import ArrayNetwork
+
+    if isinstance(G, ArrayNetwork):
+        return G.agents()
     return [n for n, a in zip(G._node, _anchor_mask(G)) if not a]
 
 
@@ -134,6 +141,10 @@ def anchors(G: nx.Graph) -> list[Hashable]:
     InvalidNetworkError
         A node's ``anchor`` attribute is not a bool.
     """
+    from .array_network import ArrayNetwork
+
+    if isinstance(G, ArrayNetwork):
+        return G.anchors()
     return [n for n, a in zip(G._node, _anchor_mask(G)) if a]
 
 
@@ -254,9 +265,10 @@ def _one_position(n: Hashable, p) -> NDArray[np.float64]:
         raise InvalidNetworkError(f"node {n!r}: {exc}", node=n, param="pos") from None
 
 
-def _torus_box(G: nx.Graph, emb: int) -> NDArray[np.float64] | None:
+def _torus_box(value, emb: int) -> NDArray[np.float64] | None:
+    """The torus sides per embedding axis (``inf`` where not periodic), or None."""
     try:
-        sides = torus_sides(G.graph.get("torus"))
+        sides = torus_sides(value)
     except InvalidNetworkError as exc:
         raise InvalidNetworkError(str(exc), param="torus") from None
     if sides is None:
@@ -276,6 +288,9 @@ def _torus_box(G: nx.Graph, emb: int) -> NDArray[np.float64] | None:
 def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None) -> Links:
     """Validate ``G`` and return its measurements as arrays (see :class:`Links`).
 
+    ``G`` is a networkx graph or a :class:`crlb.ArrayNetwork` (the same
+    validation, from arrays).
+
     Raises
     ------
     InvalidNetworkError
@@ -283,37 +298,22 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
         nodes at the same position (the direction is undefined), an unknown
         modality, or a graph without agents. The message names the node or edge.
     """
+    from .array_network import ArrayNetwork  # the array network builds on this module
+
+    if isinstance(G, ArrayNetwork):
+        return G.links(modalities)
     if not isinstance(G, nx.Graph):
-        raise InvalidNetworkError(f"expected a networkx graph, got {type(G).__name__}")
-    registry = (
-        default_modalities() if modalities is None else {**default_modalities(), **modalities}
-    )
+        raise InvalidNetworkError(
+            f"expected a networkx graph or a crlb.ArrayNetwork, got {type(G).__name__}"
+        )
     nodes = list(G.nodes)
     anchor_mask = _anchor_mask(G)
-    if anchor_mask.all():
-        raise InvalidNetworkError(
-            "the graph has no agents (every node is an anchor, or it is empty)"
-        )
+    _require_agents(anchor_mask)
     P, dim = _positions(G, nodes, anchor_mask)
-    index = {n: i for i, n in enumerate(nodes)}
-    agent_index = np.full(len(nodes), -1, dtype=np.intp)
-    agent_index[~anchor_mask] = np.arange(int((~anchor_mask).sum()))
-
-    iu, iv, datas = _edge_arrays(G, index)
-    loops = np.flatnonzero(iu == iv)
-    if loops.size:
-        n = nodes[iu[loops[0]]]
-        raise InvalidNetworkError(
-            f"self-loop at node {n!r}: a node cannot measure itself", node=n, edge=(n, n)
-        )
-
-    keep = ~(anchor_mask[iu] & anchor_mask[iv])  # anchor-anchor links carry no information
-    swap = anchor_mask[iu] & keep  # put the agent first
-    first = np.where(swap, iv, iu)[keep]
-    second = np.where(swap, iu, iv)[keep]
-    if not keep.all():
-        datas = [datas[i] for i in np.flatnonzero(keep)]
-    labels = _EdgeLabels(nodes, first, second)
+    iu, iv, datas = _edge_arrays(G, index={n: i for i, n in enumerate(nodes)})
+    first, second, kept, labels = _orient_links(nodes, anchor_mask, iu, iv)
+    if kept.size < len(datas):
+        datas = [datas[i] for i in kept]
 
     if any(datas):
         classes = [d.get("link_class", "default") for d in datas]
@@ -323,6 +323,77 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
     else:  # no edge attributes at all: every link is a default range link
         class_names, modality_names = ("default",), ("range",)
         class_code = modality_code = np.zeros(len(first), dtype=np.intp)
+
+    def read_param(name: str, default: float, sel: NDArray[np.intp]) -> list[float]:
+        return [_edge_float(datas[i], name, default, labels[i]) for i in sel]
+
+    return _finish_links(
+        nodes,
+        P,
+        dim,
+        anchor_mask,
+        (first, second, labels),
+        (class_names, class_code, modality_names, modality_code),
+        read_param,
+        _torus_box(G.graph.get("torus"), P.shape[1]),
+        modalities,
+    )
+
+
+def _require_agents(anchor_mask: NDArray[np.bool_]) -> None:
+    """A network needs at least one agent."""
+    if anchor_mask.all():
+        raise InvalidNetworkError(
+            "the graph has no agents (every node is an anchor, or it is empty)"
+        )
+
+
+def _orient_links(nodes, anchor_mask: NDArray[np.bool_], iu, iv):
+    """Refuse self-loops, drop anchor-anchor links, put the agent endpoint first.
+
+    Returns ``(first, second, kept, labels)``: node indices of the kept links'
+    endpoints, the indices of the kept links among the given ones, and their
+    lazy ``(u, v)`` labels for error messages.
+    """
+    loops = np.flatnonzero(iu == iv)
+    if loops.size:
+        n = nodes[iu[loops[0]]]
+        raise InvalidNetworkError(
+            f"self-loop at node {n!r}: a node cannot measure itself", node=n, edge=(n, n)
+        )
+    keep = ~(anchor_mask[iu] & anchor_mask[iv])  # anchor-anchor links carry no information
+    swap = anchor_mask[iu] & keep
+    kept = np.flatnonzero(keep)
+    first = np.where(swap, iv, iu)[kept]
+    second = np.where(swap, iu, iv)[kept]
+    return first, second, kept, _EdgeLabels(nodes, first, second)
+
+
+def _finish_links(
+    nodes,
+    P: NDArray[np.float64],
+    dim: int,
+    anchor_mask: NDArray[np.bool_],
+    ends: tuple,
+    codes: tuple,
+    read_param,
+    box: NDArray[np.float64] | None,
+    modalities: Mapping[str, Modality] | None,
+) -> Links:
+    """The validation and arrays shared by graphs and array networks.
+
+    ``ends`` is ``(first, second, labels)`` from :func:`_orient_links`;
+    ``codes`` is ``(class_names, class_code, modality_names, modality_code)``
+    over the kept links; ``read_param(name, default, sel)`` gives a per-edge
+    model parameter on the kept links ``sel`` (validated, naming the edge).
+    """
+    first, second, labels = ends
+    class_names, class_code, modality_names, modality_code = codes
+    registry = (
+        default_modalities() if modalities is None else {**default_modalities(), **modalities}
+    )
+    agent_index = np.full(len(anchor_mask), -1, dtype=np.intp)
+    agent_index[~anchor_mask] = np.arange(int((~anchor_mask).sum()))
     for j, name in enumerate(modality_names):
         if name not in registry:
             e = labels[int(np.flatnonzero(modality_code == j)[0])]
@@ -342,7 +413,6 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
             "overflows); express positions in another unit",
             edge=e,
         )
-    box = _torus_box(G, P.shape[1])
     if box is not None:
         in_plane = agent_index[second] >= 0
         if P.shape[1] > dim:  # anchors of the agents' dimension (height 0) are in the plane too
@@ -366,7 +436,7 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
             )
         for pname, default in model.edge_params.items():
             arr = params.setdefault(pname, np.full(len(labels), np.nan))
-            arr[sel] = [_edge_float(datas[i], pname, default, labels[i]) for i in sel]
+            arr[sel] = read_param(pname, default, sel)
 
     return Links(
         agents=tuple(n for n, a in zip(nodes, anchor_mask) if not a),
@@ -461,7 +531,8 @@ def random_network(
     dim: int = 2,
     torus: bool = False,
     rng=None,
-) -> nx.Graph:
+    as_arrays: bool = False,
+) -> nx.Graph | ArrayNetwork:
     """Uniform random deployment with links between nodes within ``radius``.
 
     Parameters
@@ -481,10 +552,14 @@ def random_network(
         distances; recorded as the graph attribute ``torus``).
     rng : seed or numpy Generator
         Anything :func:`numpy.random.default_rng` accepts.
+    as_arrays : bool
+        Return a :class:`crlb.ArrayNetwork` (the same deployment and links)
+        instead of a networkx graph: at a million nodes the graph costs far
+        more than the deployment.
 
     Returns
     -------
-    networkx.Graph
+    networkx.Graph or ArrayNetwork
         Graph attributes ``size`` and ``radius`` (and ``torus`` if set).
 
     Examples
@@ -494,8 +569,9 @@ def random_network(
     (20, 4)
     """
     integer("dim", dim)  # an int (not an array, a float or a bool), checked against 2, 3 below
-    if not isinstance(torus, (bool, np.bool_)):
-        raise InvalidParameterError(f"torus must be true or false, got {torus!r}", param="torus")
+    for flag, value in (("torus", torus), ("as_arrays", as_arrays)):
+        if not isinstance(value, (bool, np.bool_)):
+            raise InvalidParameterError(f"{flag} must be true or false, got {value!r}", param=flag)
     n_agents = integer("n_agents", n_agents, minimum=1)
     n_anchors = integer("n_anchors", n_anchors, minimum=0)
     if dim not in (2, 3):
@@ -507,12 +583,15 @@ def random_network(
                 f"network), got {value!r}",
                 param=name,
             )
+    from .array_network import radius_network  # builds on this module
+
     gen = np.random.default_rng(rng)
     n = n_agents + n_anchors
     pos = gen.uniform(0.0, size, size=(n, dim))
-    tree = cKDTree(pos, boxsize=size if torus else None)
-    pairs = tree.query_pairs(radius, output_type="ndarray")
-    pairs = pairs[(pairs[:, 0] < n_agents) | (pairs[:, 1] < n_agents)]
+    anchor = np.arange(n) >= n_agents
+    net = radius_network(pos, radius, anchor=anchor, torus=float(size) if torus else None)
+    if as_arrays:
+        return net
     G = nx.Graph(size=float(size), radius=float(radius))
     if torus:
         G.graph["torus"] = float(size)
@@ -520,7 +599,7 @@ def random_network(
     G.add_nodes_from(
         (i, {"pos": tuple(pos[i].tolist()), "anchor": True}) for i in range(n_agents, n)
     )
-    G.add_edges_from(pairs.tolist())
+    G.add_edges_from(net.edges.tolist())
     return G
 
 
