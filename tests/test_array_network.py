@@ -214,3 +214,18 @@ def test_radius_and_flags_are_checked():
         crlb.random_network(5, 1, radius=0.3, size=1.0, as_arrays="yes")
     with pytest.raises(InvalidNetworkError, match="expected a networkx graph or a crlb"):
         extract_links([1, 2])
+
+
+def test_mobile_bounds_take_array_networks():
+    rng = np.random.default_rng(8)
+    base = rng.uniform(0, 1, (12, 2))
+    steps = []
+    for t in range(3):
+        P = base + 0.01 * t
+        steps.append(radius_network(P, 0.6, anchor=np.arange(12) >= 9))
+    graphs = [s.to_networkx() for s in steps]
+    kw = dict(sigma_displacement=0.05)
+    a = crlb.mobile_bounds(graphs, crlb.Gaussian(0.1), **kw)
+    b = crlb.mobile_bounds(steps, crlb.Gaussian(0.1), **kw)
+    np.testing.assert_allclose(b.full_rmse, a.full_rmse, rtol=RTOL)
+    np.testing.assert_allclose(b.causal_rmse, a.causal_rmse, rtol=RTOL)

@@ -29,6 +29,7 @@ from ._laws import (
 )
 
 if TYPE_CHECKING:
+    from ._city import DEPLOYMENT_TASK_PARAMETERS, deployment_bounds_task
     from ._deployments import add_blocks, geometry_matrices, link_blocks, uniform_deployments
     from ._study import LAW_TASK_VERSION, agent_law_task, anchor_law_task, law_study
     from ._traces import positions_traces, trace_inverse
@@ -42,6 +43,7 @@ if TYPE_CHECKING:
     )
 
 __all__ = [
+    "DEPLOYMENT_TASK_PARAMETERS",
     "LAW_TASK_VERSION",
     "AgentLaw",
     "AgentTrials",
@@ -59,6 +61,7 @@ __all__ = [
     "anchor_law",
     "anchor_law_task",
     "anchor_trials",
+    "deployment_bounds_task",
     "geometry_matrices",
     "is_information_matrix",
     "law_study",
@@ -75,6 +78,7 @@ __all__ = [
 
 # the compiled Monte Carlo kernels load on first use, so that `import crlb` stays light
 _MODULES = {
+    "._city": ("DEPLOYMENT_TASK_PARAMETERS", "deployment_bounds_task"),
     "._deployments": ("add_blocks", "geometry_matrices", "link_blocks", "uniform_deployments"),
     "._traces": ("positions_traces", "trace_inverse"),
     "._trials": (
