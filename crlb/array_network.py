@@ -296,19 +296,27 @@ def array_network(
     >>> net.links().diff.tolist()
     [[3.0, 4.0]]
     """
-    P = _positions(pos)
+    return _network(
+        _positions(pos), edges, anchor, link_class, modality, params, dim, torus, labels, multigraph
+    )
+
+
+def _network(
+    P, edges, anchor, link_class, modality, params, dim, torus, labels, multigraph, *, known=False
+) -> ArrayNetwork:
+    """:func:`array_network` on validated positions; ``known``: edges are unique valid pairs."""
     n = P.shape[0]
     names = _labels(labels, n)
     nodes = range(n) if names is None else names
     mask = _anchor(anchor, n)
-    E = _edges(edges, n, nodes)
+    E = edges if known else _edges(edges, n, nodes)
     agent_dim = _dim(dim, P, mask, nodes)
     box = None if torus is None else _torus_box(torus, P.shape[1])
     if not isinstance(multigraph, (bool, np.bool_)):
         raise InvalidParameterError(
             f"multigraph must be true or false, got {multigraph!r}", param="multigraph"
         )
-    if not multigraph:
+    if not (multigraph or known):
         _refuse_repeated(E, nodes)
     class_names, class_code = _names("link_class", link_class, E.shape[0])
     modality_names, modality_code = _names("modality", modality, E.shape[0])
@@ -402,14 +410,9 @@ def radius_network(
     box = None if torus is None else _torus_box(torus, P.shape[1])
     pairs = _pairs_within(P, R, box)
     pairs = pairs[~(mask[pairs[:, 0]] & mask[pairs[:, 1]])]
-    return array_network(
-        P,
-        pairs,
-        anchor=mask,
-        torus=torus,
-        labels=labels,
-        link_class=link_class,
-        modality=modality,
+    # the tree's pairs i < j are unique and in range: no need to check them again
+    return _network(
+        P, pairs, mask, link_class, modality, None, None, torus, labels, False, known=True
     )
 
 
