@@ -13,7 +13,7 @@ bound, a cooperative particle filter and design tools.
 ((25,), True)
 """
 
-from .array_network import ArrayNetwork, array_network, network_from_adjacency, radius_network
+from .arrays import ArrayNetwork, array_network, network_from_adjacency, radius_network
 from .bounds import PositionBounds, network_bounds, position_bounds
 from .errors import (
     CrlbError,

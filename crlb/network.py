@@ -92,7 +92,7 @@ from .errors import InvalidNetworkError, InvalidParameterError
 from .measurements import Modality, default_modalities
 
 if TYPE_CHECKING:
-    from .array_network import ArrayNetwork
+    from .arrays import ArrayNetwork
 
 __all__ = [
     "Links",
@@ -126,7 +126,7 @@ def agents(G: nx.Graph) -> list[Hashable]:
     InvalidNetworkError
         A node's ``anchor`` attribute is not a bool.
     """
-    from .array_network import ArrayNetwork
+    from .arrays import ArrayNetwork
 
     if isinstance(G, ArrayNetwork):
         return G.agents()
@@ -141,7 +141,7 @@ def anchors(G: nx.Graph) -> list[Hashable]:
     InvalidNetworkError
         A node's ``anchor`` attribute is not a bool.
     """
-    from .array_network import ArrayNetwork
+    from .arrays import ArrayNetwork
 
     if isinstance(G, ArrayNetwork):
         return G.anchors()
@@ -298,7 +298,7 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
         nodes at the same position (the direction is undefined), an unknown
         modality, or a graph without agents. The message names the node or edge.
     """
-    from .array_network import ArrayNetwork  # the array network builds on this module
+    from .arrays import ArrayNetwork  # the array network builds on this module
 
     if isinstance(G, ArrayNetwork):
         return G.links(modalities)
@@ -583,7 +583,7 @@ def random_network(
                 f"network), got {value!r}",
                 param=name,
             )
-    from .array_network import radius_network  # builds on this module
+    from .arrays import radius_network  # builds on this module
 
     gen = np.random.default_rng(rng)
     n = n_agents + n_anchors

@@ -2,17 +2,17 @@
 
 A simulator of a city-wide V2X or IoT deployment has positions and neighbour
 lists as arrays, not a networkx graph of a million nodes (building one costs
-about 10 s per 3e5 nodes). :class:`ArrayNetwork` holds the same information
+about 10 s per 3e5 nodes). :class:`~crlb.ArrayNetwork` holds the same information
 as a graph that follows the conventions of :mod:`crlb.network` and is
 accepted wherever a graph is (:func:`crlb.fisher_matrix`,
 :func:`crlb.network_bounds`, :func:`crlb.agents`, ...), with the same
 validation and the same errors naming nodes and edges. It converts to and
-from networkx losslessly for every attribute crlb reads (:meth:`to_networkx`,
-:meth:`ArrayNetwork.from_networkx`); networkx stays the format for files.
+from networkx losslessly for every attribute crlb reads (:meth:`~crlb.ArrayNetwork.to_networkx`,
+:meth:`~crlb.ArrayNetwork.from_networkx`); networkx stays the format for files.
 
-Build one from arrays (:func:`array_network`), from a scipy.sparse adjacency
-(:func:`network_from_adjacency`) or by a radius rule with a KD-tree
-(:func:`radius_network`, periodic boxes included).
+Build one from arrays (:func:`~crlb.array_network`), from a scipy.sparse adjacency
+(:func:`~crlb.network_from_adjacency`) or by a radius rule with a KD-tree
+(:func:`~crlb.radius_network`, periodic boxes included).
 
 Examples
 --------
@@ -63,7 +63,7 @@ __all__ = [
 
 @dataclass(frozen=True, eq=False)
 class ArrayNetwork:
-    """A network as arrays (build it with :func:`array_network`, which validates).
+    """A network as arrays (build it with :func:`~crlb.array_network`, which validates).
 
     Attributes
     ----------
@@ -162,7 +162,7 @@ class ArrayNetwork:
         )
 
     def to_networkx(self) -> nx.Graph:
-        """The same network as a networkx graph (``MultiGraph`` if :attr:`multigraph`).
+        """The same network as a networkx graph (``MultiGraph`` if ``multigraph``).
 
         Attributes at their default (``anchor=False``, ``link_class="default"``,
         ``modality="range"``, an unset parameter) are not written, so
@@ -254,7 +254,7 @@ def array_network(
     labels: Sequence[Hashable] | None = None,
     multigraph: bool = False,
 ) -> ArrayNetwork:
-    """A validated :class:`ArrayNetwork` from arrays.
+    """A validated :class:`~crlb.ArrayNetwork` from arrays.
 
     Parameters
     ----------
@@ -304,7 +304,7 @@ def array_network(
 def _network(
     P, edges, anchor, link_class, modality, params, dim, torus, labels, multigraph, *, known=False
 ) -> ArrayNetwork:
-    """:func:`array_network` on validated positions; ``known``: edges are unique valid pairs."""
+    """`array_network` on validated positions; ``known``: the edges are unique valid pairs."""
     n = P.shape[0]
     names = _labels(labels, n)
     nodes = range(n) if names is None else names
@@ -337,11 +337,11 @@ def _network(
 
 
 def network_from_adjacency(pos: ArrayLike, adjacency, **kwargs) -> ArrayNetwork:
-    """An :class:`ArrayNetwork` whose links are the nonzeros of a symmetric adjacency matrix.
+    """An :class:`~crlb.ArrayNetwork` whose links are the nonzeros of a symmetric adjacency matrix.
 
     Each unordered pair ``i < j`` with ``A[i, j] != 0`` (or ``A[j, i] != 0``)
     is one link; the values are not used. Keyword arguments as for
-    :func:`array_network` (per-link arrays in the order of the pairs
+    :func:`~crlb.array_network` (per-link arrays in the order of the pairs
     ``(i, j)``, sorted by ``i`` then ``j``).
 
     Examples
@@ -392,7 +392,7 @@ def radius_network(
     radius : float
         Link radius R [m]: pairs at distance <= R are linked.
     anchor, labels, link_class, modality
-        As for :func:`array_network`.
+        As for :func:`~crlb.array_network`.
     torus : float or sequence of float, optional
         Torus side(s) [m], ``inf`` for an axis that is not periodic.
 
