@@ -308,7 +308,8 @@ def _refuse_nuisance(G: nx.Graph, links: Links, modalities) -> None:
     """Clock biases, uncertain anchors and priors are static-only for now (crlb.nuisance)."""
     registry = {**default_modalities(), **(modalities or {})}
     clock = any(registry[name].clock_bias for name in links.modality_names)
-    if clock or any("pos_sigma" in d or "prior_sigma" in d for d in G._node.values()):
+    node_data = G._node.values() if isinstance(G, nx.Graph) else ()  # an ArrayNetwork has none
+    if clock or any("pos_sigma" in d or "prior_sigma" in d for d in node_data):
         raise InvalidNetworkError(
             "pseudorange links, pos_sigma and prior_sigma (crlb.nuisance) are not supported "
             "by the mobile bound yet: use crlb.mobile_clock.mobile_clock_bounds for "
