@@ -632,6 +632,7 @@ def mobile_bounds(
     smoothing: bool = True,
     causal: bool = True,
     rtol: float = DEFAULT_RTOL,
+    motion=None,
 ) -> MobileBounds:
     r"""Full (smoothing) and causal (filtering) CRLB of a moving network.
 
@@ -650,11 +651,15 @@ def mobile_bounds(
         Which bounds to compute.
     rtol : float
         Identifiability tolerance (as in :func:`crlb.position_bounds`).
+    motion : crlb.motion.MotionModel, optional
+        Dynamics with velocity (and acceleration) states instead of the INS
+        random walk (then give no INS parameters); see :mod:`crlb.motion`.
 
     Returns
     -------
     MobileBounds
-        ``full_*``: diagonal blocks of ``F^{-1}`` (all measurements);
+        A :class:`crlb.motion.MotionBounds` (with velocity bounds) when
+        ``motion`` is given. ``full_*``: diagonal blocks of ``F^{-1}`` (all measurements);
         ``causal_*``: for step ``t``, the bound from the measurements up to
         ``t`` (the paper's causal CRLB, Section VI). ``inf`` where an agent's
         position at a step is not identifiable.
@@ -673,12 +678,40 @@ def mobile_bounds(
     :func:`block_tridiagonal_bounds`. Cost ``O(T (dN)^3)``; the dense
     ``(T d N)^2`` matrix is never formed.
     """
-    sigma = displacement_sigma(sigma_ins=sigma_ins, dt=dt, sigma_displacement=sigma_displacement)
+    if motion is not None:
+        if any(v is not None for v in (sigma_ins, dt, sigma_displacement)):
+            raise InvalidParameterError(
+                "give either motion or the INS noise (sigma_ins, dt, sigma_displacement), not "
+                "both: the motion model holds the dynamics",
+                param="motion",
+            )
+    else:
+        sigma = displacement_sigma(
+            sigma_ins=sigma_ins, dt=dt, sigma_displacement=sigma_displacement
+        )
     steps = _step_links(graphs, modalities)
     N, d = steps[0].n_agents, steps[0].dim
     G = np.empty((len(steps), d * N, d * N))
     for t, links in enumerate(steps):
         G[t] = links_fisher(links, noise, modalities, sparse=False)
+    if motion is not None:
+        from .motion import motion_block_bounds  # crlb.motion builds on this module
+
+        if getattr(motion, "dim", d) != d:
+            raise InvalidParameterError(
+                f"the motion model has {motion.dim} position coordinates but the network is {d}-D",
+                param="motion",
+            )
+
+        return motion_block_bounds(
+            G,
+            motion,
+            agents=steps[0].agents,
+            smoothing=smoothing,
+            causal=causal,
+            rtol=rtol,
+            check_input=False,
+        )
     return block_tridiagonal_bounds(
         G,
         1.0 / sigma**2,
