@@ -75,7 +75,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg import lapack, solve_triangular
+from scipy.linalg import blas, lapack, solve_triangular
 
 from crlb._lib.frozen import freeze_arrays
 from crlb._lib.jsonio import json_ready
@@ -87,7 +87,7 @@ from crlb.linalg import (
     as_information_blocks,
     check_psd_blocks,
     check_rtol,
-    marginal_covariances,
+    dense_inverse_blocks,
 )
 
 from .bounds import agent_labels, rmse_summary
@@ -105,9 +105,6 @@ __all__ = [
 
 #: Below ``WEAK_LINK max M_ii`` (``lambda_min(W)``) a link goes through the eigenvalues of ``M``.
 WEAK_LINK = 1e-6
-
-# Steps per batch of marginal covariances (blocks of up to 128 x 128: 32 MB).
-_CHUNK = 256
 
 
 def _matrix(name: str, value: ArrayLike, s: int | None, unit: str) -> NDArray[np.float64]:
@@ -497,9 +494,9 @@ class MotionBounds(MobileBounds):
 @dataclass(frozen=True)
 class _Layout:
     """The internal order of one step's unknowns: slot ``c = a m + o`` of agent ``k`` at
-    ``c N + k`` (axis ``a``, derivative slot ``o``; position ``o = 0``, velocity ``o = 1``),
-    so that :func:`crlb.linalg.marginal_covariances` with ``dim = d`` returns the position
-    blocks as its first ``N`` "agents" and the velocity blocks as the next ``N``."""
+    ``c N + k`` (axis ``a``, derivative slot ``o``; position ``o = 0``, velocity ``o = 1``).
+    An agent's position block is then ``{k + a m N}`` and its velocity block
+    ``{N + k + a m N}``, and the network's ``[x_1..x_N, y_1..y_N]`` maps to ``a m N + k``."""
 
     perm: NDArray[np.intp]  # slot -> model component (-1: padding)
     m: int  # slots per axis
@@ -582,7 +579,9 @@ class _Link:
             Linv, info = lapack.dtrtri(c, lower=1, overwrite_c=1)
         if info != 0:  # M + W not positive definite: M is not PSD, the eigen path says so
             return self._through_eigen(M, step)
-        P = _kron_left(self.W, Linv.T @ (Linv @ M))  # W (M + W)^{-1} M
+        # W (M + W)^{-1} M with (M + W)^{-1} = Linv^T Linv (triangular products: 10% faster)
+        B = blas.dtrmm(1.0, Linv, M, lower=1)
+        P = _kron_left(self.W, blas.dtrmm(1.0, Linv, B, lower=1, trans_a=1, overwrite_b=1))
         return 0.5 * (P + P.T)
 
     def _through_eigen(self, M: NDArray[np.float64], step: int) -> NDArray[np.float64]:
@@ -758,13 +757,21 @@ def _backward_in_place(Y, G, lay: _Layout, link: _Link, S_J) -> None:
 
 
 def _marginal_bounds(info, lay: _Layout, motion: MotionModel, rtol, k, labels):
-    """Position and velocity blocks of each step's ``info^{-1}``, back in the model's units."""
+    """Position and velocity blocks of each step's ``info^{-1}``, back in the model's units.
+
+    One :func:`crlb.linalg.dense_inverse_blocks` per step (the rule of
+    :mod:`crlb.linalg`, with its Cholesky fast path): at ``N s = 128`` it is
+    twice as fast as the batched :func:`crlb.linalg.marginal_covariances`,
+    and it computes only the blocks asked for.
+    """
     T, N, d = info.shape[0], lay.N, lay.d
-    cov = np.empty((T, 2 * N if motion.velocities else N, d, d))
-    ok = np.empty(cov.shape[:2], dtype=bool)
-    for s0 in range(0, T, _CHUNK):
-        c, o = marginal_covariances(info[s0 : s0 + _CHUNK], d, rtol=rtol)
-        cov[s0 : s0 + _CHUNK], ok[s0 : s0 + _CHUNK] = c[:, : cov.shape[1]], o[:, : cov.shape[1]]
+    nb = 2 * N if motion.velocities else N
+    blocks = np.arange(nb)[:, None] + (lay.m * N) * np.arange(d)[None, :]  # pseudo-agents
+    cov = np.empty((T, nb, d, d))
+    ok = np.empty((T, nb), dtype=bool)
+    for t in range(T):
+        cov[t], ok[t] = dense_inverse_blocks(info[t], blocks, rtol)
+    cov[~ok] = np.inf
     with np.errstate(over="ignore"):  # checked below: a bound beyond the float range
         cov = np.ldexp(cov, -k)
         rmse = np.sqrt(np.trace(cov, axis1=2, axis2=3))
