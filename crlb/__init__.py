@@ -13,6 +13,7 @@ bound, a cooperative particle filter and design tools.
 ((25,), True)
 """
 
+from . import motion  # noqa: F401  (crlb.motion.constant_velocity, ...: see mobile_bounds)
 from .bounds import PositionBounds, network_bounds, position_bounds
 from .errors import (
     CrlbError,
