@@ -88,6 +88,8 @@ from crlb.linalg import (
     check_psd_blocks,
     check_rtol,
     dense_inverse_blocks,
+    identifiable,
+    uncertain_pivots,
 )
 
 from .bounds import agent_labels, rmse_summary
@@ -756,21 +758,38 @@ def _backward_in_place(Y, G, lay: _Layout, link: _Link, S_J) -> None:
         Y[t] += Z
 
 
-def _marginal_bounds(info, lay: _Layout, motion: MotionModel, rtol, k, labels):
-    """Position and velocity blocks of each step's ``info^{-1}``, back in the model's units.
+def _step_marginals(Y: NDArray[np.float64], blocks: NDArray[np.intp], rtol: float):
+    """The ``blocks`` of ``Y^{-1}`` and their identifiability, by the rule of :mod:`crlb.linalg`.
 
-    One :func:`crlb.linalg.dense_inverse_blocks` per step (the rule of
-    :mod:`crlb.linalg`, with its Cholesky fast path): at ``N s = 128`` it is
-    twice as fast as the batched :func:`crlb.linalg.marginal_covariances`,
-    and it computes only the blocks asked for.
+    The fast path of :func:`crlb.linalg.marginal_covariances`, one step at a
+    time and for the blocks asked for only: a Cholesky factor none of whose
+    pivots (those of the unit-diagonal matrix, ``L_jj^2 / Y_jj``) the rule could
+    call zero gives the blocks from ``L^{-T} L^{-1}``; any other step goes to
+    :func:`crlb.linalg.dense_inverse_blocks`. (``Y`` is symmetric by
+    construction; at ``N s = 128`` this is 2-3 times faster than either.)
     """
+    diag = np.diag(Y)
+    if np.all(diag > 0):
+        c, info = lapack.dpotrf(Y, lower=1, clean=1)
+        if info == 0 and not uncertain_pivots(np.diag(c) ** 2 / diag).any():
+            Linv, info = lapack.dtrtri(c, lower=1, overwrite_c=1)
+            if info == 0:
+                W = Linv[:, blocks]  # Y^{-1} = Linv^T Linv: only the blocks' columns
+                cov = np.einsum("ika,ikb->kab", W, W)
+                ok = identifiable(np.diagonal(cov, axis1=1, axis2=2) * diag[blocks], rtol)
+                return cov, ok.all(axis=1)
+    return dense_inverse_blocks(Y, blocks, rtol)
+
+
+def _marginal_bounds(info, lay: _Layout, motion: MotionModel, rtol, k, labels):
+    """Position and velocity blocks of each step's ``info^{-1}``, back in the model's units."""
     T, N, d = info.shape[0], lay.N, lay.d
     nb = 2 * N if motion.velocities else N
     blocks = np.arange(nb)[:, None] + (lay.m * N) * np.arange(d)[None, :]  # pseudo-agents
     cov = np.empty((T, nb, d, d))
     ok = np.empty((T, nb), dtype=bool)
     for t in range(T):
-        cov[t], ok[t] = dense_inverse_blocks(info[t], blocks, rtol)
+        cov[t], ok[t] = _step_marginals(info[t], blocks, rtol)
     cov[~ok] = np.inf
     with np.errstate(over="ignore"):  # checked below: a bound beyond the float range
         cov = np.ldexp(cov, -k)

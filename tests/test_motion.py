@@ -382,3 +382,28 @@ def test_mobile_bounds_motion_argument_errors():
     assert exc.value.param == "motion"
     with pytest.raises(InvalidParameterError, match="network is 2-D"):
         mobile_bounds(graphs, Gaussian(1.0), motion=constant_velocity(1.0, 0.1, dim=3))
+
+
+def test_cli_mobile_motion(tmp_path, capsys):
+    """``crlb mobile FILE --motion cv --q Q --dt DT`` gives the library's bound."""
+    import json
+
+    from crlb.mobile import write_mobile
+    from crlb.noise import paper_mixture
+    from tests.cli import run
+
+    graphs = [_graph(True, 0.3 * t) for t in range(4)]
+    path = tmp_path / "road.json"
+    write_mobile(path, graphs, sigma_ins=1.0, dt=0.1)
+    flags = ["--motion", "cv", "--q", "2", "--dt", "0.1", "--sigma-ins", "0.5"]
+    code, out, _ = run(
+        capsys, "mobile", str(path), *flags, "--json", "--sigma", "0.7", "--alpha", "0.8"
+    )
+    assert code == 0, out
+    data = json.loads(out)
+    noise = paper_mixture(0.8, 0.7, tau=5.0)  # what the flags build
+    want = mobile_bounds(graphs, noise, motion=constant_velocity(2.0, 0.1, sigma_ins=0.5))
+    np.testing.assert_allclose(data["full"]["rmse"], want.full_rmse, rtol=1e-12)
+    assert data["motion"] == "constant_velocity" and len(data["causal_velocity"]["rmse"]) == 4
+    code, _, err = run(capsys, "mobile", str(path), "--motion", "ca", "--dt", "0.1")
+    assert code == 1 and "--q" in err
