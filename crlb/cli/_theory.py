@@ -110,6 +110,16 @@ def add_mobile(p: argparse.ArgumentParser) -> None:
     ins.add_argument(
         "--sigma-displacement", type=float, metavar="M", help="displacement noise per step [m]"
     )
+    mot = p.add_argument_group("motion model instead of the INS random walk (crlb.motion)")
+    mot.add_argument(
+        "--motion",
+        choices=["cv", "ca"],
+        help="nearly constant velocity or acceleration; needs --q and --dt, and takes "
+        "--sigma-ins as INS velocity readings [m/s]",
+    )
+    mot.add_argument(
+        "--q", type=float, metavar="Q", help="noise spectral density [m^2/s^3 (cv), m^2/s^5 (ca)]"
+    )
     which = p.add_mutually_exclusive_group()
     which.add_argument("--full-only", action="store_true", help="only the smoothing bound")
     which.add_argument("--causal-only", action="store_true", help="only the filtering bound")
@@ -121,6 +131,17 @@ def run_mobile(args: argparse.Namespace) -> None:
     from crlb.noise import load_noise_file
 
     noise = load_noise_file(args.noise_file) if args.noise_file else noise_mixture(args.alpha, args)
+    if args.motion is not None:
+        from crlb.network import extract_links
+
+        graphs, _ = crlb.mobile.read_mobile(args.scenario)
+        model = _motion_model(args, extract_links(graphs[0]).dim if graphs else 2)
+        b = crlb.mobile.mobile_bounds(
+            graphs, noise, motion=model, smoothing=not args.causal_only, causal=not args.full_only
+        )
+        payload = {"file": args.scenario, **b.to_dict()}
+        emit(args, payload, crlb.mobile.mobile_summary(payload))
+        return
     payload = crlb.mobile.run_mobile(
         args.scenario,
         noise,
@@ -131,6 +152,20 @@ def run_mobile(args: argparse.Namespace) -> None:
         causal=not args.full_only,
     )
     emit(args, payload, crlb.mobile.mobile_summary(payload))
+
+
+def _motion_model(args: argparse.Namespace, dim: int):
+    from crlb.errors import InvalidParameterError
+    from crlb.motion import constant_acceleration, constant_velocity
+
+    if args.q is None or args.dt is None or args.sigma_displacement is not None:
+        raise InvalidParameterError(
+            f"--motion {args.motion} needs --q and --dt (and takes --sigma-ins as velocity "
+            "readings, not --sigma-displacement)",
+            param="--motion",
+        )
+    make = constant_velocity if args.motion == "cv" else constant_acceleration
+    return make(args.q, args.dt, dim, sigma_ins=args.sigma_ins)
 
 
 def add_derive(p: argparse.ArgumentParser) -> None:
