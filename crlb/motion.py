@@ -25,7 +25,11 @@ each matrix acting on every agent (``A`` stands for ``A kron I_N``).
 
 Singular ``Q`` is refused: the information form needs ``Q^{-1}``. All presets
 have a positive definite ``Q``. ``A`` must be invertible (every motion model of
-this kind is: ``A`` is the exponential of a drift matrix).
+this kind is: ``A`` is the exponential of a drift matrix). Both are judged, and
+the recursions run, in balanced units: the non-position components rescaled by
+powers of two (exact) so that their process noise is comparable to the
+positions' (the NCA ``Q`` at ``dt = 1 ms`` spans 14 orders of magnitude in
+seconds, its correlation matrix none).
 
 Bounds
     The causal (filtering) bound is the posterior CRLB recursion of Tichavsky,
@@ -233,18 +237,24 @@ class MotionModel:
         Q = _matrix("Q", self.Q, s, "state^2")
         _symmetric("Q", Q)
         Q = 0.5 * (Q + Q.T)
-        lam = np.linalg.eigvalsh(Q)
-        if not lam[0] > CERT * EPS * s * lam[-1]:  # a pivot at round-off level is a zero
+        # Judged on Q and A in balanced units (a state scaled to unit process noise): a
+        # well-posed model at dt = 1 ms must not look singular because of the units.
+        qd = np.diag(Q)
+        r = 1.0 / np.sqrt(np.where(qd > 0, qd, 1.0))
+        lam = np.linalg.eigvalsh(Q * r[:, None] * r[None, :])
+        if not (np.all(qd > 0) and lam[0] > CERT * EPS * s * lam[-1]):
             raise InvalidParameterError(
                 "Q must be positive definite (a singular process noise is not supported: the "
-                f"information form needs Q^-1); its eigenvalues are {lam[0]:.3g} .. {lam[-1]:.3g}"
-                " (if dt is tiny, express time in a larger unit)",
+                "information form needs Q^-1); scaled to unit diagonal its eigenvalues are "
+                f"{lam[0]:.3g} .. {lam[-1]:.3g}",
                 param="Q",
             )
-        sv = np.linalg.svd(A, compute_uv=False)
+        sv = np.linalg.svd(A * r[:, None] / r[None, :], compute_uv=False)
         if not sv[-1] > CERT * EPS * s * sv[0]:
             raise InvalidParameterError(
-                f"A must be invertible (singular values {sv[0]:.3g} .. {sv[-1]:.3g})", param="A"
+                f"A must be invertible (singular values {sv[0]:.3g} .. {sv[-1]:.3g} in the units "
+                "where Q has a unit diagonal)",
+                param="A",
             )
         pos = _indices("positions", self.positions, s)
         vel = None
@@ -696,28 +706,32 @@ def motion_block_bounds(
         check_psd_blocks(G, "measurement_blocks")
     lay = _layout(motion, N)
     k = _scale(G, motion)
+    Q = _permuted(motion.Q, lay, 1.0)
+    e = _balance(np.diag(Q), lay)  # x' = 2**e x: the same problem, balanced units
+    up, down = e[:, None] + e[None, :], e[:, None] - e[None, :]
     with np.errstate(under="ignore"):  # exact but for entries below 2**-1022 of the largest
         G = np.ldexp(G, -k)
-        S = np.ldexp(_permuted(motion.step_information, lay, 1.0), -k)
-        P0 = np.ldexp(_permuted(motion.prior, lay, 0.0), -k)
-        Qs = np.ldexp(_permuted(motion.Q, lay, 1.0), k)
+        S = np.ldexp(_permuted(motion.step_information, lay, 1.0), -k - up)
+        P0 = np.ldexp(_permuted(motion.prior, lay, 0.0), -k - up)
+        Qs = np.ldexp(Q, k + up)
+        A = np.ldexp(_permuted(motion.A, lay, 1.0), down)
     if not (np.all(np.isfinite(Qs)) and np.all(np.isfinite(S))):
         raise InvalidParameterError(
             "the process noise Q and the measurement information differ by more than the float "
             "range: the bounds cannot be computed in these units",
             param="motion",
         )
-    link = _Link(_permuted(motion.A, lay, 1.0), Qs, N)
+    link = _Link(A, Qs, N)
     eyeN = np.eye(N)
     S_J, P0_J = np.kron(S, eyeN), np.kron(P0, eyeN)
     parts: dict = {}
     if smoothing or causal:
         Y = _forward(G, lay, link, S_J, P0_J)
         if causal:
-            parts["causal"] = _marginal_bounds(Y, lay, motion, rtol, k, labels)
+            parts["causal"] = _marginal_bounds(Y, lay, motion, rtol, k, e, labels)
         if smoothing:
             _backward_in_place(Y, G, lay, link, S_J)
-            parts["full"] = _marginal_bounds(Y, lay, motion, rtol, k, labels)
+            parts["full"] = _marginal_bounds(Y, lay, motion, rtol, k, e, labels)
     fields = {}
     for which in ("full", "causal"):
         pos, vel = parts.get(which, ((None,) * 3, (None,) * 3))
@@ -728,6 +742,22 @@ def motion_block_bounds(
             fields[f"{which}_velocity_identifiable"],
         ) = vel
     return MotionBounds(agents=labels, model=motion, **fields)
+
+
+def _balance(q_diag: NDArray[np.float64], lay: _Layout) -> NDArray[np.intp]:
+    """Per-slot powers of two ``e`` with ``2**(2 e_c) Q_cc`` near the positions' ``Q_pp``.
+
+    The positions keep their unit (``e = 0``: the network blocks are used as
+    they are); velocity and acceleration are measured in units that make
+    their process noise comparable (at ``dt = 1 ms`` the NCA ``Q`` spans 14
+    orders of magnitude in seconds, its correlation matrix none). Powers of
+    two make the change of units exact.
+    """
+    logq = np.log2(q_diag)
+    pos = np.arange(lay.d) * lay.m
+    e = np.round(0.5 * (np.mean(logq[pos]) - logq)).astype(np.intp)
+    e[pos] = 0
+    return e
 
 
 def _scale(G: NDArray[np.float64], motion: MotionModel) -> int:
@@ -781,8 +811,9 @@ def _step_marginals(Y: NDArray[np.float64], blocks: NDArray[np.intp], rtol: floa
     return dense_inverse_blocks(Y, blocks, rtol)
 
 
-def _marginal_bounds(info, lay: _Layout, motion: MotionModel, rtol, k, labels):
-    """Position and velocity blocks of each step's ``info^{-1}``, back in the model's units."""
+def _marginal_bounds(info, lay: _Layout, motion: MotionModel, rtol, k, e, labels):
+    """Position and velocity blocks of each step's ``info^{-1}``, back in the model's units
+    (``info`` scaled by ``2**-k``, the state by ``2**e``)."""
     T, N, d = info.shape[0], lay.N, lay.d
     nb = 2 * N if motion.velocities else N
     blocks = np.arange(nb)[:, None] + (lay.m * N) * np.arange(d)[None, :]  # pseudo-agents
@@ -791,8 +822,10 @@ def _marginal_bounds(info, lay: _Layout, motion: MotionModel, rtol, k, labels):
     for t in range(T):
         cov[t], ok[t] = _step_marginals(info[t], blocks, rtol)
     cov[~ok] = np.inf
+    ev = e[np.arange(d) * lay.m + 1] if motion.velocities else np.zeros(d, dtype=np.intp)
     with np.errstate(over="ignore"):  # checked below: a bound beyond the float range
         cov = np.ldexp(cov, -k)
+        cov[:, N:] = np.ldexp(cov[:, N:], -(ev[:, None] + ev[None, :]))
         rmse = np.sqrt(np.trace(cov, axis1=2, axis2=3))
     bad = ok & ~(np.isfinite(rmse) & np.isfinite(cov).all(axis=(2, 3)))
     if bad.any():

@@ -358,7 +358,6 @@ def test_model_bad_input(kwargs, match):
         (lambda: constant_acceleration(1.0, 0.1, dim=4), "dim must be 1, 2 or 3"),
         (lambda: random_walk(np.inf), "sigma must be"),
         (lambda: constant_velocity(1.0, 0.1, sigma_ins=-1.0), "sigma_ins must be"),
-        (lambda: constant_velocity(1.0, 1e-9), "Q must be positive definite"),
         (
             lambda: motion_block_bounds(np.ones((2, 3, 3)), constant_velocity(1.0, 1.0, 2)),
             "not a multiple",
@@ -407,3 +406,19 @@ def test_cli_mobile_motion(tmp_path, capsys):
     assert data["motion"] == "constant_velocity" and len(data["causal_velocity"]["rmse"]) == 4
     code, _, err = run(capsys, "mobile", str(path), "--motion", "ca", "--dt", "0.1")
     assert code == 1 and "--q" in err
+
+
+@pytest.mark.parametrize("order", [2, 3])
+def test_units_do_not_matter(order):
+    """NCV / NCA at dt = 1 ms: the same bound in seconds and in milliseconds (Q spans 14
+    orders of magnitude in seconds; the balanced units make that harmless)."""
+    rng = np.random.default_rng(9)
+    make = constant_velocity if order == 2 else constant_acceleration
+    q, dt = 3.0, 1e-3  # [m^2/s^3] or [m^2/s^5], [s]
+    G = np.stack([_psd(rng, 4) for _ in range(40)])
+    b_s = motion_block_bounds(G, make(q, dt, 2, sigma_ins=0.2))
+    # time in ms: q [m^2/ms^(2 order - 1)], velocity in m/ms (sigma_ins 0.2 m/s = 2e-4 m/ms)
+    b_ms = motion_block_bounds(G, make(q * 1e-3 ** (2 * order - 1), 1.0, 2, sigma_ins=2e-4))
+    assert _rel(b_s.full_cov, b_ms.full_cov) < RTOL
+    assert _rel(b_s.causal_cov, b_ms.causal_cov) < RTOL
+    assert _rel(b_s.full_velocity_cov, b_ms.full_velocity_cov * 1e6) < RTOL  # (m/ms)^2 -> (m/s)^2
