@@ -14,6 +14,7 @@ bound, a cooperative particle filter and design tools.
 """
 
 from . import motion  # noqa: F401  (crlb.motion.constant_velocity, ...: see mobile_bounds)
+from .arrays import ArrayNetwork, array_network, network_from_adjacency, radius_network
 from .bounds import PositionBounds, network_bounds, position_bounds
 from .errors import (
     CrlbError,
@@ -52,6 +53,7 @@ __version__ = "0.2.0.dev0"
 
 __all__ = [
     "RSS",
+    "ArrayNetwork",
     "Bearing",
     "CrlbError",
     "Elevation",
@@ -76,6 +78,7 @@ __all__ = [
     "agents",
     "anchor_law",
     "anchors",
+    "array_network",
     "fisher_information",
     "fisher_matrix",
     "geometry_matrix",
@@ -85,7 +88,9 @@ __all__ = [
     "mobile_bounds",
     "mobile_fisher",
     "network_bounds",
+    "network_from_adjacency",
     "position_bounds",
+    "radius_network",
     "random_network",
     "read_mobile",
     "read_network",
