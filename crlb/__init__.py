@@ -15,12 +15,14 @@ bound, a cooperative particle filter and design tools.
 
 from .bounds import PositionBounds, network_bounds, position_bounds
 from .errors import (
+    BandwidthSensitivityWarning,
     CrlbError,
     InvalidNetworkError,
     InvalidParameterError,
     IrregularDensityError,
     LawNotApplicableError,
     NoScipyEquivalentError,
+    NotIdentifiableError,
     NotLocalizableError,
     SweepError,
 )
@@ -36,7 +38,15 @@ from .mobile import (
     write_mobile,
 )
 from .network import agents, anchors, random_network, read_network, write_network
-from .noise import ExGaussian, Exponential, Gaussian, Mixture, NoiseModel, Uniform, los_nlos
+from .noise import (
+    ExGaussian,
+    Exponential,
+    Gaussian,
+    Mixture,
+    NoiseModel,
+    Uniform,
+    los_nlos,
+)
 from .scaling import (
     agent_law,
     agent_law_corollary,
@@ -51,6 +61,7 @@ __version__ = "0.2.0.dev0"
 
 __all__ = [
     "RSS",
+    "BandwidthSensitivityWarning",
     "Bearing",
     "CrlbError",
     "Elevation",
@@ -65,6 +76,7 @@ __all__ = [
     "MobileBounds",
     "NoScipyEquivalentError",
     "NoiseModel",
+    "NotIdentifiableError",
     "NotLocalizableError",
     "PositionBounds",
     "Range",

@@ -22,12 +22,14 @@ from typing import Any
 
 __all__ = [
     "AlmanacFormatError",
+    "BandwidthSensitivityWarning",
     "CrlbError",
     "InvalidNetworkError",
     "InvalidParameterError",
     "IrregularDensityError",
     "LawNotApplicableError",
     "NoScipyEquivalentError",
+    "NotIdentifiableError",
     "NotLocalizableError",
     "SweepError",
     "SweepStoreWarning",
@@ -156,6 +158,50 @@ class NoScipyEquivalentError(CrlbError, NotImplementedError):
         super().__init__(f"{model!r} has no scipy.stats equivalent here: {detail}", **fields)
 
 
+class NotIdentifiableError(CrlbError, ValueError):
+    """Measured errors cannot identify the parameters of the noise model fitted to them.
+
+    Raised by the fits of :mod:`crlb.noise` (:func:`crlb.noise.fit_noise`,
+    :func:`crlb.noise.fit_los_nlos`) when there are too few samples, when a
+    mixture component collapses (no NLOS tail, no LOS core), or when the
+    log-likelihood is flat at the fit.
+
+    Attributes
+    ----------
+    family : str
+        The model that was fitted (``"los_nlos"``, ``"gaussian"``, ...).
+    reason : str
+        What failed, as a short code: ``"too_few_samples"``, ``"no_nlos"``,
+        ``"no_los"``, ``"tau_collapse"``, ``"sigma_collapse"``
+        or ``"flat_likelihood"``.
+    suggestion : str or None
+        The model the data support instead, where there is one (``"gaussian"``
+        when there is no NLOS tail, ``"exgaussian"`` when there is no LOS core).
+
+    Examples
+    --------
+    >>> exc = NotIdentifiableError("no tail", family="los_nlos", reason="no_nlos",
+    ...                            suggestion="gaussian")
+    >>> exc.reason, exc.suggestion, exc.param
+    ('no_nlos', 'gaussian', 'errors')
+    """
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        family: str,
+        reason: str,
+        suggestion: str | None = None,
+        **fields: Any,
+    ) -> None:
+        fields.setdefault("param", "errors")
+        super().__init__(message, **fields)
+        self.family = family
+        self.reason = reason
+        self.suggestion = suggestion
+
+
 class NotLocalizableError(CrlbError):
     """Some agents have an infinite position bound (a singular Fisher matrix).
 
@@ -257,3 +303,11 @@ class SweepStoreWarning(UserWarning):
 
 class SweepWorkersWarning(UserWarning):
     """A sweep asked for more worker processes than the machine can run; fewer are used."""
+
+
+class BandwidthSensitivityWarning(UserWarning):
+    """The Fisher information of a kernel density estimate depends on its bandwidth.
+
+    :func:`crlb.noise.empirical` issues it with ``g`` at half and twice the
+    bandwidth, so the user sees how much of ``g`` is a choice rather than data.
+    """
