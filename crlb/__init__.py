@@ -45,6 +45,8 @@ from .noise import (
     Mixture,
     NoiseModel,
     Uniform,
+    compare_noise_models,
+    fit_los_nlos,
     los_nlos,
 )
 from .scaling import (
@@ -87,8 +89,10 @@ __all__ = [
     "agents",
     "anchor_law",
     "anchors",
+    "compare_noise_models",
     "fisher_information",
     "fisher_matrix",
+    "fit_los_nlos",
     "geometry_matrix",
     "ins_information",
     "los_nlos",

@@ -9,6 +9,12 @@ location is ``loc`` in every model; ``to_scipy()`` gives the equal
 :mod:`scipy.stats` distribution. :func:`noise_from_spec` and
 :func:`load_noise_file` build models from mappings and TOML/JSON files.
 
+From measurements: :func:`fit_los_nlos` fits the paper's mixture to measured
+ranging errors by maximum likelihood (:func:`fit_noise` any family of
+:data:`FAMILIES`), :func:`compare_noise_models` ranks the families by AIC/BIC, and
+:func:`read_errors` reads measured errors (and LOS/NLOS labels) from a CSV
+file.
+
 Examples
 --------
 >>> from crlb.noise import ExGaussian, Gaussian, los_nlos
@@ -18,18 +24,29 @@ Examples
 """
 
 from ._base import NoiseModel
+from ._compare import ModelComparison, compare_noise_models
+from ._data import read_errors
+from ._families import FAMILIES
+from ._fit import NoiseFit, fit_los_nlos, fit_noise
 from ._models import ExGaussian, Exponential, Gaussian, Mixture, Uniform, los_nlos, paper_mixture
 from ._spec import load_noise_file, noise_from_spec
 
 __all__ = [
+    "FAMILIES",
     "ExGaussian",
     "Exponential",
     "Gaussian",
     "Mixture",
+    "ModelComparison",
+    "NoiseFit",
     "NoiseModel",
     "Uniform",
+    "compare_noise_models",
+    "fit_los_nlos",
+    "fit_noise",
     "load_noise_file",
     "los_nlos",
     "noise_from_spec",
     "paper_mixture",
+    "read_errors",
 ]
