@@ -47,6 +47,7 @@ from .noise import (
     Uniform,
     compare_noise_models,
     fit_los_nlos,
+    from_scipy,
     los_nlos,
 )
 from .scaling import (
@@ -93,6 +94,7 @@ __all__ = [
     "fisher_information",
     "fisher_matrix",
     "fit_los_nlos",
+    "from_scipy",
     "geometry_matrix",
     "ins_information",
     "los_nlos",

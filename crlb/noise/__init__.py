@@ -11,9 +11,9 @@ location is ``loc`` in every model; ``to_scipy()`` gives the equal
 
 From measurements: :func:`fit_los_nlos` fits the paper's mixture to measured
 ranging errors by maximum likelihood (:func:`fit_noise` any family of
-:data:`FAMILIES`), :func:`compare_noise_models` ranks the families by AIC/BIC, and
-:func:`read_errors` reads measured errors (and LOS/NLOS labels) from a CSV
-file.
+:data:`FAMILIES`), :func:`compare_noise_models` ranks the families by AIC/BIC,
+:func:`from_scipy` takes any continuous :mod:`scipy.stats` distribution, and
+:func:`read_errors` reads measured errors (and LOS/NLOS labels) from a CSV file.
 
 Examples
 --------
@@ -29,6 +29,7 @@ from ._data import read_errors
 from ._families import FAMILIES
 from ._fit import NoiseFit, fit_los_nlos, fit_noise
 from ._models import ExGaussian, Exponential, Gaussian, Mixture, Uniform, los_nlos, paper_mixture
+from ._scipy import ScipyNoise, from_scipy
 from ._spec import load_noise_file, noise_from_spec
 
 __all__ = [
@@ -40,10 +41,12 @@ __all__ = [
     "ModelComparison",
     "NoiseFit",
     "NoiseModel",
+    "ScipyNoise",
     "Uniform",
     "compare_noise_models",
     "fit_los_nlos",
     "fit_noise",
+    "from_scipy",
     "load_noise_file",
     "los_nlos",
     "noise_from_spec",
