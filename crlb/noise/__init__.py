@@ -12,8 +12,9 @@ location is ``loc`` in every model; ``to_scipy()`` gives the equal
 From measurements: :func:`fit_los_nlos` fits the paper's mixture to measured
 ranging errors by maximum likelihood (:func:`fit_noise` any family of
 :data:`FAMILIES`), :func:`compare_noise_models` ranks the families by AIC/BIC,
-:func:`from_scipy` takes any continuous :mod:`scipy.stats` distribution, and
-:func:`read_errors` reads measured errors (and LOS/NLOS labels) from a CSV file.
+:func:`empirical` is a kernel density estimate, and :func:`from_scipy` takes
+any continuous :mod:`scipy.stats` distribution; :func:`read_errors` reads
+measured errors (and LOS/NLOS labels) from a CSV file.
 
 Examples
 --------
@@ -26,6 +27,7 @@ Examples
 from ._base import NoiseModel
 from ._compare import ModelComparison, compare_noise_models
 from ._data import read_errors
+from ._empirical import EmpiricalFit, EmpiricalNoise, bandwidth_rule, empirical
 from ._families import FAMILIES
 from ._fit import NoiseFit, fit_los_nlos, fit_noise
 from ._models import ExGaussian, Exponential, Gaussian, Mixture, Uniform, los_nlos, paper_mixture
@@ -34,6 +36,8 @@ from ._spec import load_noise_file, noise_from_spec
 
 __all__ = [
     "FAMILIES",
+    "EmpiricalFit",
+    "EmpiricalNoise",
     "ExGaussian",
     "Exponential",
     "Gaussian",
@@ -43,7 +47,9 @@ __all__ = [
     "NoiseModel",
     "ScipyNoise",
     "Uniform",
+    "bandwidth_rule",
     "compare_noise_models",
+    "empirical",
     "fit_los_nlos",
     "fit_noise",
     "from_scipy",
