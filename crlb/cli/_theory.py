@@ -13,6 +13,7 @@ import numpy as np
 from crlb._lib.jsonio import json_ready
 
 from ._common import add_noise_flags, bounds_text, emit, noise_components, noise_mixture
+from ._fit import add_fit_flags, bound_noise, run_g_fit
 
 __all__ = [
     "add_bound",
@@ -29,11 +30,15 @@ __all__ = [
 def add_g(p: argparse.ArgumentParser) -> None:
     add_noise_flags(p, alpha_many=True)
     p.add_argument("--derivative", action="store_true", help="also print dg/dalpha (Fig. 5(b))")
+    add_fit_flags(p)
     p.add_argument("--json", action="store_true", help="machine-readable output")
 
 
 def run_g(args: argparse.Namespace) -> None:
     from crlb.information import los_nlos_information
+
+    if args.fit:
+        return run_g_fit(args)
 
     los, nlos = noise_components(args)
     g, dg = los_nlos_information(np.asarray(args.alpha, dtype=float), los, nlos, derivative=True)
@@ -70,6 +75,7 @@ def add_bound(p: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="TOML/JSON file mapping link_class -> noise model (overrides the flags)",
     )
+    add_fit_flags(p, bound=True)
     p.add_argument(
         "--allow-singular",
         action="store_true",
@@ -89,11 +95,19 @@ def run_bound(args: argparse.Namespace) -> None:
     from crlb.noise import load_noise_file
 
     G = read_network(args.network)
-    noise = load_noise_file(args.noise_file) if args.noise_file else noise_mixture(args.alpha, args)
+    fitted, header = None, ""
+    if args.noise_fit:
+        noise, fitted, header = bound_noise(args, G)
+    else:
+        noise = (
+            load_noise_file(args.noise_file) if args.noise_file else noise_mixture(args.alpha, args)
+        )
     b = network_bounds(G, noise, sparse=args.sparse, allow_singular=args.allow_singular)
     payload = b.to_dict()
     payload["network"] = args.network
-    emit(args, payload, bounds_text(b))
+    if fitted is not None:
+        payload["noise_fit"] = fitted
+    emit(args, payload, header + bounds_text(b))
 
 
 def add_mobile(p: argparse.ArgumentParser) -> None:

@@ -69,8 +69,9 @@ def test_the_cli_imports_only_public_names_of_other_subpackages(path):
 
 @pytest.mark.parametrize("family", FAMILIES)
 def test_a_family_module_imports_no_other_cli_module_but_common(family):
-    # no cycle: _main imports _commands, which imports a family module only when asked
+    # no cycle: _main imports _commands, which imports a family module only when asked;
+    # the shared helpers (_common, and _fit for the noise fitted to a CSV) import no family
     tree = ast.parse((CLI_DIR / f"{family}.py").read_text())
     relative = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.level}
-    assert relative <= {"_common"}
+    assert relative <= {"_common", "_fit"}
     assert not any(m.startswith("crlb.cli") for m, _ in _imports(CLI_DIR / f"{family}.py"))

@@ -81,5 +81,6 @@ def test_a_command_loads_only_its_own_family():
     done = _python("-c", probe, "g", "--alpha", "0.5")
     last = done.stdout.strip().splitlines()[-1]
     assert last == (
-        "0 ['crlb.cli._commands', 'crlb.cli._common', 'crlb.cli._main', 'crlb.cli._theory']"
+        "0 ['crlb.cli._commands', 'crlb.cli._common', 'crlb.cli._fit', 'crlb.cli._main', "
+        "'crlb.cli._theory']"
     ), done.stderr
