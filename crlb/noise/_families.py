@@ -54,6 +54,7 @@ _LOG_SQRT_2PI = 0.5 * math.log(2.0 * math.pi)
 _SQRT2 = math.sqrt(2.0)
 _SQRT_2_OVER_PI = math.sqrt(2.0 / math.pi)
 
+#: The families :func:`crlb.noise.fit_noise` fits: name -> description.
 FAMILIES: Mapping[str, str] = {
     "gaussian": "Gaussian N(loc, sigma^2)",
     "exgaussian": "ex-Gaussian (every reading NLOS)",

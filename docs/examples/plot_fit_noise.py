@@ -8,7 +8,7 @@ distance. Here 1500 such errors are simulated (70% LOS readings
 1.5 m), written to a CSV file and read back; the paper's LOS/NLOS mixture is
 fitted to them by maximum likelihood, AIC/BIC check that the data support it
 over simpler models, and the fitted noise answers how many anchors a
-deployment needs. See :doc:`/guide/noise`.
+deployment needs. See :doc:`/guide/noise_fitting`.
 """
 
 import tempfile
