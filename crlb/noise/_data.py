@@ -18,13 +18,15 @@ semicolons, tabs, spaces); blank lines and lines starting with ``#`` skipped::
 from __future__ import annotations
 
 import math
+import os
 import re
 from os import PathLike
-from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.files import MAX_DATA_BYTES, read_text
+from crlb._lib.quote import quote
 from crlb.errors import InvalidParameterError
 
 __all__ = ["as_errors", "as_labels", "read_errors"]
@@ -106,8 +108,13 @@ def as_labels(labels: ArrayLike, n: int) -> NDArray[np.bool_]:
     return np.array([_label(v, i) for i, v in enumerate(arr.tolist())], dtype=bool)
 
 
-def _fields(line: str) -> list[str]:
-    return [f for f in _SPLIT.split(line.strip()) if f != ""]
+_NEWLINE = re.compile(r"\r\n|\r|\n")  # str.splitlines also splits at \v, \f, \x1c, ...
+
+
+def _is_header(line: str) -> bool:
+    """Whether ``line`` names columns: its first field is text, not a number."""
+    fields = [f for f in _SPLIT.split(line.strip()) if f != ""]
+    return bool(fields) and _number(fields[0]) is None
 
 
 def _splitter(line: str):
@@ -144,9 +151,11 @@ def read_errors(path: str | PathLike[str]) -> tuple[NDArray[np.float64], NDArray
     Raises
     ------
     InvalidParameterError
-        The file cannot be read, has no data, a field is not a finite number
-        or a label, or the lines have different numbers of columns; the message
-        and the fields ``path`` and ``line`` give the 1-based line number.
+        The file cannot be read (missing, a directory, larger than
+        :data:`crlb._lib.files.MAX_DATA_BYTES`, not UTF-8), has no data, a
+        field is not a finite number or a label, or the lines have different
+        numbers of columns; the message starts with the file name and, with
+        the fields ``path`` and ``line``, gives the 1-based line number.
 
     Examples
     --------
@@ -157,17 +166,14 @@ def read_errors(path: str | PathLike[str]) -> tuple[NDArray[np.float64], NDArray
     >>> x.tolist(), labels.tolist()
     ([0.1, 2.5], [True, False])
     """
-    name = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InvalidParameterError(f"{name}: cannot read: {exc}", path=name) from None
+    text = read_text(path, limit=MAX_DATA_BYTES, what="file of errors")
+    name = os.fsdecode(os.fspath(path))
     rows = [
         (lineno, line)
-        for lineno, line in enumerate(text.splitlines(), start=1)
+        for lineno, line in enumerate(_NEWLINE.split(text), start=1)
         if line.strip() and not line.lstrip().startswith("#")
     ]
-    header = bool(rows) and _number(_fields(rows[0][1])[0]) is None
+    header = bool(rows) and _is_header(rows[0][1])
     first = rows[1 if header else 0][1] if len(rows) > header else ""
     split, delimited = _splitter(first if _splitter(first)[1] or not header else rows[0][1])
     # a header counts its columns only in a delimited file ("error [m]" is one name)
@@ -196,7 +202,7 @@ def read_errors(path: str | PathLike[str]) -> tuple[NDArray[np.float64], NDArray
         value = _number(fields[0])
         if value is None or not math.isfinite(value):
             raise InvalidParameterError(
-                f"{where}: the error {fields[0]!r} is not a finite number [m]",
+                f"{where}: the error {quote(fields[0])} is not a finite number [m]",
                 path=name,
                 line=lineno,
             )
@@ -205,7 +211,7 @@ def read_errors(path: str | PathLike[str]) -> tuple[NDArray[np.float64], NDArray
             word = _LABEL_WORDS.get(fields[1].strip().lower())
             if word is None:
                 raise InvalidParameterError(
-                    f"{where}: the label {fields[1]!r} is not 1/los (LOS) or 0/nlos (NLOS)",
+                    f"{where}: the label {quote(fields[1])} is not 1/los (LOS) or 0/nlos (NLOS)",
                     path=name,
                     line=lineno,
                 )

@@ -2,9 +2,15 @@
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from crlb.errors import InvalidParameterError
 from crlb.noise import read_errors
+from tests.fuzz._profile import fuzz_settings
+from tests.fuzz._readers import file_bytes, outcome
+
+SAMPLE = b"error_m,los\n0.12,1\n3.80,0\n-0.4,los\n# a comment\n\n2.5e0,nlos\n"
 
 
 def _file(tmp_path, text):
@@ -51,8 +57,67 @@ def test_malformed_lines_are_named(tmp_path, text, line, match):
 def test_empty_and_missing_files(tmp_path):
     with pytest.raises(InvalidParameterError, match="no errors in the file"):
         read_errors(_file(tmp_path, "error_m\n# nothing\n"))
-    with pytest.raises(InvalidParameterError, match="cannot read"):
-        read_errors(tmp_path / "missing.csv")
+    missing = tmp_path / "missing.csv"
+    with pytest.raises(InvalidParameterError, match="missing.csv: no such file") as exc:
+        read_errors(missing)
+    assert exc.value.path == str(missing)
+    with pytest.raises(InvalidParameterError, match="is a directory"):
+        read_errors(tmp_path)
+
+
+def test_undecodable_bytes_and_huge_fields_are_located_and_quoted(tmp_path):
+    path = tmp_path / "latin1.csv"
+    path.write_bytes(b"0.1\n0.2\ncaf\xe9\n")
+    with pytest.raises(InvalidParameterError, match="line 3 column 4: not UTF-8") as exc:
+        read_errors(path)
+    assert (exc.value.line, exc.value.column) == (3, 4)
+    path.write_text("0.1\n" + "9" * 100_000 + "x\n")
+    with pytest.raises(InvalidParameterError, match="line 2: the error") as exc:
+        read_errors(path)
+    assert len(str(exc.value)) < 300  # the field is quoted by its head and tail
+    path.write_text(",\n0.1\n")
+    with pytest.raises(InvalidParameterError, match="line 1"):
+        read_errors(path)
+
+
+def test_the_sample_is_valid(tmp_path):
+    path = tmp_path / "sample.csv"
+    path.write_bytes(SAMPLE)
+    x, labels = read_errors(path)
+    assert x.tolist() == [0.12, 3.8, -0.4, 2.5] and labels.tolist() == [True, False, True, False]
+
+
+def _valid(result) -> None:
+    x, labels = result
+    assert x.ndim == 1 and x.size > 0 and np.all(np.isfinite(x))
+    assert labels is None or (labels.dtype == bool and labels.shape == x.shape)
+
+
+@fuzz_settings(max_examples=60)
+@given(data=st.data())
+def test_any_bytes_as_a_file_of_errors(tmp_path_factory, data):
+    # the property of every reader (tests/fuzz): a valid result or a CrlbError, nothing else
+    path = tmp_path_factory.mktemp("errors") / "errors.csv"
+    path.write_bytes(data.draw(file_bytes(SAMPLE), label="bytes"))
+    result = outcome(lambda: read_errors(path), echo=len(str(path)))
+    if result is not None:
+        _valid(result)
+
+
+FIELDS = st.sampled_from(["0.5", "-1e3", "1", "0", "los", "NLOS", "nan", "inf", "", " ", "x"])
+LINES = st.lists(FIELDS, max_size=4).flatmap(
+    lambda fs: st.sampled_from([",", ";", "\t", " ", ", "]).map(lambda sep: sep.join(fs))
+)
+
+
+@fuzz_settings(max_examples=100)
+@given(lines=st.lists(LINES | st.sampled_from(["# c", "error_m,los", "error [m]"]), max_size=8))
+def test_any_lines_of_plausible_fields(tmp_path_factory, lines):
+    path = tmp_path_factory.mktemp("errors") / "errors.csv"
+    path.write_text("\n".join(lines))
+    result = outcome(lambda: read_errors(path), echo=len(str(path)))
+    if result is not None:
+        _valid(result)
 
 
 def test_round_trip_of_savetxt(tmp_path):
