@@ -58,7 +58,7 @@ def test_empty_and_missing_files(tmp_path):
     with pytest.raises(InvalidParameterError, match="no errors in the file"):
         read_errors(_file(tmp_path, "error_m\n# nothing\n"))
     missing = tmp_path / "missing.csv"
-    with pytest.raises(InvalidParameterError, match="missing.csv: no such file") as exc:
+    with pytest.raises(InvalidParameterError, match=r"missing\.csv: no such file") as exc:
         read_errors(missing)
     assert exc.value.path == str(missing)
     with pytest.raises(InvalidParameterError, match="is a directory"):
