@@ -131,8 +131,8 @@ def bound_noise(args: argparse.Namespace, G) -> tuple[Any, dict[str, Any], str]:
     Raises
     ------
     InvalidParameterError
-        ``--noise-fit`` with ``--noise-file``, an empty or repeated class, or
-        two bare files.
+        ``--noise-fit`` with ``--noise-file``, an empty or repeated class, a
+        class the network does not have, or two bare files.
     """
     from crlb.errors import InvalidParameterError
 
@@ -157,6 +157,13 @@ def bound_noise(args: argparse.Namespace, G) -> tuple[Any, dict[str, Any], str]:
         raise InvalidParameterError(
             f"--noise-fit: {len(bare)} files without a class ({', '.join(bare)}): one applies "
             "to every link not named CLASS=CSV",
+            param="--noise-fit",
+        )
+    unknown = sorted(set(per_class) - _classes(G))
+    if unknown:
+        raise InvalidParameterError(
+            f"--noise-fit: the network has no link_class {', '.join(map(repr, unknown))} (its "
+            f"classes: {', '.join(map(repr, sorted(_classes(G))))})",
             param="--noise-fit",
         )
     fits = {cls: _fit(path, args)[0] for cls, path in per_class.items()}

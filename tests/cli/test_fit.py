@@ -139,3 +139,22 @@ def test_bound_noise_fit_conflicts(tmp_path, csv, capsys):
     assert code == 1 and "2 files without a class" in err
     code, _, err = run(capsys, "bound", str(net), "--noise-fit", f"={csv}")
     assert code == 1 and "CLASS=CSV" in err
+
+
+def test_bound_noise_fit_refuses_a_class_the_network_lacks(tmp_path, csv, capsys):
+    G = crlb.random_network(10, 5, radius=60.0, size=100.0, rng=1)
+    net = tmp_path / "net.json"
+    crlb.write_network(G, net)
+    code, _, err = run(capsys, "bound", str(net), "--noise-fit", f"UWB={csv}", "--noise-fit",
+                       str(csv))  # fmt: skip
+    assert code == 1 and "no link_class 'UWB' (its classes: 'default')" in err
+
+
+def test_g_fit_unreadable_files_are_named(tmp_path, capsys):
+    missing = tmp_path / "missing.csv"
+    code, _, err = run(capsys, "g", "--fit", str(missing))
+    assert code == 1 and f"{missing}: no such file" in err and "Traceback" not in err
+    latin = tmp_path / "latin1.csv"
+    latin.write_bytes(b"error_m\n0.1\n\xb5\n")
+    code, _, err = run(capsys, "g", "--fit", str(latin))
+    assert code == 1 and f"{latin}: line 3 column 1: not UTF-8" in err

@@ -313,8 +313,15 @@ def test_bootstrap_spread_agrees_with_the_observed_information(paper_errors):
     sd = fit.bootstrap.std(axis=0, ddof=1)
     np.testing.assert_allclose(sd[:-1], fit.stderr, rtol=0.28)
     assert sd[-1] == pytest.approx(fit.g_stderr, rel=0.28)
-    again = fit_los_nlos(paper_errors, intervals="bootstrap", n_bootstrap=100, rng=4)
-    np.testing.assert_array_equal(again.bootstrap, fit.bootstrap)  # seeded
+
+
+
+def test_bootstrap_is_seeded(paper_errors):
+    x = paper_errors[:1000]
+    runs = [fit_los_nlos(x, intervals="bootstrap", n_bootstrap=20, rng=4) for _ in range(2)]
+    np.testing.assert_array_equal(runs[0].bootstrap, runs[1].bootstrap)
+    other = fit_los_nlos(x, intervals="bootstrap", n_bootstrap=20, rng=5)
+    assert not np.array_equal(other.bootstrap, runs[0].bootstrap)
 
 
 # ---------------------------------------------------------------------------
