@@ -140,10 +140,22 @@ class Family:
         A key of :data:`FAMILIES`.
     loc : float or None
         The fixed LOS location [m], or None to fit it.
+    unit_exponent : int, default 0
+        The data's unit is ``2**unit_exponent`` m (for messages only).
     """
 
     name: str
     loc: float | None = None
+    #: The data are in units of 2**unit_exponent m (:func:`crlb.noise._fit.fit_noise`
+    #: rescales them by a power of two): how values are shown in messages, in m.
+    unit_exponent: int = 0
+
+    def in_meters(self, name: str, value: float) -> float:
+        """``value`` of the parameter ``name`` in m (alpha as it is)."""
+        if name == "alpha" or not self.unit_exponent:
+            return value
+        with np.errstate(over="ignore", under="ignore"):  # inf or 0 beyond the float range
+            return float(np.ldexp(value, self.unit_exponent))
 
     # -- structure ---------------------------------------------------------
 
@@ -282,7 +294,10 @@ class Family:
             edge = (0.0, 1.0) if name == "alpha" else (0.0, math.inf)
             if _TRANSFORM[name] != _IDENTITY and (value in edge or not math.isfinite(value)):
                 return -math.inf
-        return self.responsibilities(x, self.full(theta), labels)[1]
+        # a trial point far out (a long Newton step) overflows: it is no maximum
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            ll = self.responsibilities(x, self.full(theta), labels)[1]
+        return ll if math.isfinite(ll) else -math.inf
 
     def gradient(
         self, eta: NDArray[np.float64], x: NDArray[np.float64], labels: NDArray[np.bool_] | None

@@ -98,6 +98,8 @@ MIN_COMPONENT = 5.0
 TAU_COLLAPSE = 1e-2
 SIGMA_COLLAPSE = 1e-6
 MAX_CONDITION = 1e12
+#: Largest magnitude of an error (or of a fixed ``loc``) relative to the errors' spread.
+MAX_SPAN = 1e100
 # Largest standard error of logit(alpha) or of the log of a scale: 2.35 = ln(100) / 1.96,
 # a 95% interval spanning a factor 10^4 in the odds alpha / (1 - alpha) or in the scale.
 MAX_LOG_STDERR = math.log(100.0) / 1.96
@@ -188,23 +190,66 @@ def _check_collapse(fam: Family, p: Mapping[str, float], n: int, spread: float) 
                 f"the {n} errors (fewer than {MIN_COMPONENT:g})",
                 other,
             )
+    m = fam.in_meters  # messages in m (the fit runs in units of a power of two)
     for name in ("sigma", "nlos_sigma"):
         if name in fam.names and p[name] < SIGMA_COLLAPSE * spread:
             raise _not_identifiable(
                 fam,
                 "sigma_collapse",
-                f"{name} collapses to {p[name]:.3g} m ({SIGMA_COLLAPSE:g} of the errors' "
-                f"spread {spread:.3g} m): a component sits on a few equal values",
+                f"{name} collapses to {m(name, p[name]):.3g} m (below {SIGMA_COLLAPSE:g} of "
+                f"the errors' spread {m('sigma', spread):.3g} m): a component sits on a few "
+                "equal values",
             )
     if "tau" in fam.names and p["tau"] < TAU_COLLAPSE * p["nlos_sigma"]:
         raise _not_identifiable(
             fam,
             "tau_collapse",
-            f"no NLOS tail: the excess delay collapses, tau = {p['tau']:.3g} m is below "
-            f"{TAU_COLLAPSE:g} of sigma = {p['nlos_sigma']:.3g} m, so the NLOS density is the "
-            "LOS Gaussian shifted by tau",
+            f"no NLOS tail: the excess delay collapses, tau = {m('tau', p['tau']):.3g} m is "
+            f"below {TAU_COLLAPSE:g} of sigma = {m('sigma', p['nlos_sigma']):.3g} m, so the "
+            "NLOS density is the LOS Gaussian shifted by tau",
             "gaussian",
         )
+
+
+# ---------------------------------------------------------------------------
+# Units: the fit runs on the errors divided by a power of two near their spread
+# ---------------------------------------------------------------------------
+
+
+def _unit_exponent(x: NDArray, loc: float | None) -> int:
+    """k such that ``x / 2**k`` has an interquartile range in [0.5, 1) m: the fit's unit.
+
+    Dividing by a power of two is exact, so the fit of ``2**j x`` is that of
+    ``x`` scaled by ``2**j`` bit for bit, and in these units no square over- or
+    underflows whatever the errors' magnitude.
+
+    Raises
+    ------
+    InvalidParameterError
+        An error (or the fixed ``loc``) more than :data:`MAX_SPAN` times the spread.
+    """
+    values = np.abs(x) if loc is None else np.append(np.abs(x), abs(loc))
+    i_top = int(np.argmax(values))
+    e = math.frexp(float(values[i_top]))[1]
+    with np.errstate(under="ignore"):  # errors 2**-1074 below the largest do not count
+        x1 = np.ldexp(x, -e)  # |x1| < 1
+    q25, q75 = np.quantile(x1, [0.25, 0.75])
+    spread = float(q75 - q25) or float(np.std(x1))
+    if spread * MAX_SPAN < 1.0:
+        what = "loc" if i_top == x.size else f"errors[{i_top}]"
+        value = loc if i_top == x.size else float(x[i_top])
+        raise InvalidParameterError(
+            f"{what} = {value!r} m is more than {MAX_SPAN:g} times the spread of the errors "
+            f"(interquartile range {math.ldexp(spread, e):.3g} m): a unit mix-up or a "
+            "corrupted reading?",
+            param="loc" if i_top == x.size else "errors",
+        )
+    return e + math.frexp(spread)[1]
+
+
+def _in_meters(values: NDArray, exponents: NDArray) -> NDArray:
+    with np.errstate(over="ignore", under="ignore"):  # checked by the caller
+        return np.ldexp(values, exponents)
 
 
 # ---------------------------------------------------------------------------
@@ -304,8 +349,9 @@ def _on_ridge(fam: Family, eta: NDArray, H: NDArray) -> bool:
 def _ridge(fam: Family, eta0: NDArray, eta: NDArray, steps: int) -> NotIdentifiableError:
     """The error for a likelihood that keeps rising along a flat ridge (Newton does not stop)."""
     before, after = fam.full(fam.from_eta(eta0)), fam.full(fam.from_eta(eta))
+    m = fam.in_meters
     moved = [
-        f"{n} {before[n]:.3g} -> {after[n]:.3g}"
+        f"{n} {m(n, before[n]):.3g} -> {m(n, after[n]):.3g}"
         for n, e0, e1 in zip(fam.names, eta0, eta)
         if abs(e1 - e0) > 0.1
     ]
@@ -378,7 +424,8 @@ def _check_determined(fam: Family, theta: NDArray, se_eta: NDArray) -> None:
         raise _not_identifiable(
             fam,
             "flat_likelihood",
-            f"these errors do not determine {name} = {value:.3g}: the standard error of "
+            f"these errors do not determine {name} = {fam.in_meters(name, value):.3g}: the "
+            "standard error of "
             f"{coord} is {se:.3g} (above {MAX_LOG_STDERR:.3g}: its 95% interval spans more "
             "than a factor 10^4), the likelihood is nearly flat along it",
             suggestion if fam.has_nlos else None,
@@ -696,32 +743,51 @@ def fit_noise(
         )
     conf = fraction("confidence", confidence, interval="(0, 1)")
     z = float(ndtri(0.5 + 0.5 * conf))
+    B = integer("n_bootstrap", n_bootstrap, minimum=20) if intervals == "bootstrap" else 0
     _check_counts(fam, x, lab)
-    m = _maximize(fam, x, lab)
-    se, cov, interval, g, g_se, g_int = _observed_intervals(fam, m, z)
+    # the fit runs in units of 2**k m (exact), the result is in m
+    k = _unit_exponent(x, fam.loc)
+    unit = Family(fam.name, None if fam.loc is None else math.ldexp(fam.loc, -k), k)
+    xs = np.ldexp(x, -k)
+    m = _maximize(unit, xs, lab)
+    se, cov, interval, g_unit, g_se, g_int = _observed_intervals(unit, m, z)
+    exps = np.array([0 if name == "alpha" else k for name in fam.names])
+    theta = _in_meters(m.theta, exps)
+    model = fam.model(theta)  # refuses a parameter outside the float range
+    g = _fisher_information(model)  # refuses a g outside the float range
+    g_se, g_int = g * (g_se / g_unit), g * (g_int / g_unit)
+    se = _in_meters(se, exps)
+    cov = _in_meters(cov, exps[:, None] + exps[None, :])
+    interval = _in_meters(interval, exps[:, None])
     boot, failures = None, 0
     if intervals == "bootstrap":
-        B = integer("n_bootstrap", n_bootstrap, minimum=20)
-        boot, failures = _bootstrap(fam, x, lab, m, B, rng)
-        q = [0.5 - 0.5 * conf, 0.5 + 0.5 * conf]
+        boot, failures = _bootstrap(unit, xs, lab, m, B, rng)
         if len(boot) < 2:
             raise _not_identifiable(
                 fam, "flat_likelihood", f"{failures} of {B} bootstrap refits were not identifiable"
             )
+        boot = _in_meters(boot, np.append(exps, -2 * k))
+        q = [0.5 - 0.5 * conf, 0.5 + 0.5 * conf]
         interval = np.quantile(boot[:, :-1], q, axis=0).T
         g_int = np.quantile(boot[:, -1], q)
+    if not all(np.all(np.isfinite(a)) for a in (se, cov, interval, g_int)):
+        raise InvalidParameterError(
+            f"{fam.name}: the standard errors of the fit to these errors exceed the float "
+            "range; express the errors in another unit",
+            param="errors",
+        )
     return NoiseFit(
         family=fam.name,
-        model=fam.model(m.theta),
+        model=model,
         names=fam.names,
-        estimate=m.theta,
+        estimate=theta,
         stderr=se,
         covariance=cov,
         interval=interval,
         g=g,
         g_stderr=g_se,
         g_interval=g_int,
-        loglik=m.loglik,
+        loglik=m.loglik - len(x) * k * math.log(2.0),
         n=len(x),
         confidence=conf,
         interval_method=intervals,

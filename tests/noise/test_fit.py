@@ -315,7 +315,6 @@ def test_bootstrap_spread_agrees_with_the_observed_information(paper_errors):
     assert sd[-1] == pytest.approx(fit.g_stderr, rel=0.28)
 
 
-
 def test_bootstrap_is_seeded(paper_errors):
     x = paper_errors[:1000]
     runs = [fit_los_nlos(x, intervals="bootstrap", n_bootstrap=20, rng=4) for _ in range(2)]
@@ -424,3 +423,47 @@ def test_not_identifiable_error_survives_pickling():
         "errors",
     )
     assert isinstance(back, crlb.CrlbError) and isinstance(back, ValueError)
+
+
+# ---------------------------------------------------------------------------
+# Units: the fit is exactly equivariant under powers of two
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("j", [-400, -30, 7, 300])
+def test_errors_in_any_unit_fit_alike_bit_for_bit(j, paper_errors):
+    # the fit runs on the errors divided by a power of two near their spread, so scaling
+    # the errors by 2**j scales every length by 2**j and g by 4**-j exactly
+    x = paper_errors[:600]
+    ref = fit_los_nlos(x)
+    fit = fit_los_nlos(np.ldexp(x, j))
+    lengths = np.array([n != "alpha" for n in ref.names])
+    np.testing.assert_array_equal(
+        fit.estimate, np.where(lengths, np.ldexp(ref.estimate, j), ref.estimate)
+    )
+    np.testing.assert_array_equal(
+        fit.stderr, np.where(lengths, np.ldexp(ref.stderr, j), ref.stderr)
+    )
+    assert fit.g == math.ldexp(ref.g, -2 * j)
+    np.testing.assert_array_equal(fit.g_interval, np.ldexp(ref.g_interval, -2 * j))
+    assert fit.loglik == pytest.approx(ref.loglik - x.size * j * math.log(2.0), rel=1e-14)
+
+
+def test_errors_beyond_the_float_range_of_g_are_refused_with_the_reason(paper_errors):
+    x = paper_errors[:600]
+    with pytest.raises(InvalidParameterError, match="above the largest float"):
+        fit_los_nlos(np.ldexp(x, -600))  # sigma ~ 2.4e-181 m: g ~ 1e361 1/m^2
+    with pytest.raises(InvalidParameterError, match="below the smallest"):
+        fit_noise(np.ldexp(x, 600), "gaussian")  # sigma ~ 4e180 m
+
+
+def test_an_error_far_beyond_the_others_is_refused_by_index():
+    x = PAPER.sample(200, rng=5)
+    x[42] = 1e120
+    with pytest.raises(
+        InvalidParameterError, match=r"errors\[42\] = 1e\+120 m is more than"
+    ) as exc:
+        fit_los_nlos(x)
+    assert exc.value.param == "errors"
+    with pytest.raises(InvalidParameterError, match=r"loc = 1e\+200 m is more than"):
+        fit_noise(PAPER.sample(200, rng=5), "gaussian", loc=1e200)
