@@ -46,7 +46,7 @@ from crlb._lib.typing import SeedLike, ShapeLike
 from crlb._lib.validate import fraction, integer, positive
 from crlb.errors import BandwidthSensitivityWarning, InvalidParameterError, NotIdentifiableError
 
-from ._base import NoiseModel, as_array, finish
+from ._base import NoiseModel, Scaled, as_array, finish
 from ._data import as_errors
 
 __all__ = ["EmpiricalFit", "EmpiricalNoise", "bandwidth_rule", "empirical"]
@@ -86,6 +86,10 @@ def bandwidth_rule(errors: ArrayLike, rule: str = "silverman") -> float:
     1.2147
     """
     x = as_errors(errors)
+    # spreads of x / 2**e (|x / 2**e| < 1: no square overflows), scaled back exactly
+    e = math.frexp(float(np.max(np.abs(x))))[1]
+    with np.errstate(under="ignore"):
+        x = np.ldexp(x, -e)
     sd = float(np.std(x, ddof=1)) if x.size > 1 else 0.0
     if rule == "scott":
         spread = sd
@@ -103,11 +107,17 @@ def bandwidth_rule(errors: ArrayLike, rule: str = "silverman") -> float:
         raise InvalidParameterError(
             "the errors do not spread (all equal): no bandwidth", param="errors"
         )
-    return factor * spread * x.size**-0.2
+    with np.errstate(over="ignore"):
+        h = float(np.ldexp(factor * spread * x.size**-0.2, e))
+    if not math.isfinite(h):
+        raise InvalidParameterError(
+            "the errors spread beyond the float range: no bandwidth", param="errors"
+        )
+    return h
 
 
 @dataclass(frozen=True)
-class EmpiricalNoise(NoiseModel):
+class EmpiricalNoise(Scaled):
     """Gaussian kernel density estimate of measured errors, as a noise model.
 
     Parameters
@@ -198,12 +208,30 @@ class EmpiricalNoise(NoiseModel):
     @property
     def mean(self) -> float:
         """Mean of the data, in measurement units."""
-        return float(np.mean(self.data))
+        e = math.frexp(float(np.max(np.abs(self.data))))[1]  # the sum of data / 2**e is finite
+        return math.ldexp(float(np.mean(np.ldexp(self.data, -e))), e)
 
     @property
     def var(self) -> float:
-        """Variance of the data (ddof 0) plus ``bandwidth**2``, in unit^2."""
-        return float(np.var(self.data)) + self.bandwidth**2
+        """Variance of the data (ddof 0) plus ``bandwidth**2``, in unit^2 (inf beyond floats)."""
+        e = math.frexp(float(np.max(np.abs(self.data))))[1]  # |data / 2**e| < 1
+        with np.errstate(over="ignore", under="ignore"):
+            scaled = float(np.var(np.ldexp(self.data, -e))) + math.ldexp(self.bandwidth, -e) ** 2
+            return float(np.ldexp(scaled, 2 * e))
+
+    # the unit of the quadrature (crlb.information): a power of two near the bandwidth
+    def _width(self) -> float:
+        return self.bandwidth
+
+    def _center(self) -> float:
+        return float(self.data[self.data.size // 2])
+
+    def _affine(self, center: float, factor: float) -> NoiseModel:
+        with np.errstate(over="ignore"):  # refused below: a datum beyond floats in these units
+            data = (self.data - center) * factor
+        if not np.all(np.isfinite(data)):
+            raise InvalidParameterError(f"{self!r}: data beyond the float range", param="data")
+        return EmpiricalNoise(data, bandwidth=self.bandwidth * factor)
 
     @property
     def support(self) -> tuple[float, float]:

@@ -99,3 +99,23 @@ def test_bad_input():
         _quiet_empirical(X, n_bootstrap=5)
     with pytest.raises(InvalidParameterError, match="do not spread"):
         _quiet_empirical(np.ones(20))
+
+
+@pytest.mark.parametrize("j", [-500, -40, 60, 500])
+def test_the_estimate_in_any_unit_bit_for_bit(j):
+    # g is computed in units of a power of two near the bandwidth (NoiseModel.standardized),
+    # and the rule's spreads on the data divided by a power of two: both scale exactly
+    ref = EmpiricalNoise(X, bandwidth=0.4)
+    p = EmpiricalNoise(np.ldexp(X, j), bandwidth=math.ldexp(0.4, j))
+    assert fisher_information(p) == math.ldexp(fisher_information(ref), -2 * j)
+    assert (p.mean, p.var) == (math.ldexp(ref.mean, j), math.ldexp(ref.var, 2 * j))
+    assert bandwidth_rule(np.ldexp(X, j)) == math.ldexp(bandwidth_rule(X), j)
+
+
+def test_errors_at_extreme_magnitudes_give_g_or_the_float_range_error():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.simplefilter("ignore", BandwidthSensitivityWarning)
+        with pytest.raises(InvalidParameterError, match="below the smallest normal float"):
+            empirical(X * 1e160, n_bootstrap=0)  # h ~ 4e159 m: g ~ 1e-320 1/m^2
+        assert empirical(X * 1e150, n_bootstrap=0).g > 0.0
