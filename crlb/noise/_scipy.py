@@ -302,6 +302,25 @@ class ScipyNoise(NoiseModel):
     def regularity(self) -> str | None:
         return _regularity(self)
 
+    def standardized(self) -> tuple[NoiseModel, int]:
+        """The distribution of ``(n - median) / 2**e``, ``2**e`` near its scale (exact).
+
+        A frozen classic distribution gets its ``loc`` and ``scale`` changed, one
+        of the new infrastructure is shifted and scaled (``(dist - c) * 2**-e``).
+        """
+        e = math.frexp(self._scale)[1]
+        factor = math.ldexp(1.0, -e)
+        if self._kind == "classic":
+            family = self.dist.dist
+            shapes, loc, scale = family._parse_args(*self.dist.args, **self.dist.kwds)
+            unit = family(*shapes, loc=(loc - self._center) * factor, scale=scale * factor)
+        else:
+            try:
+                unit = _shift_scale(self.dist, self._center, factor)
+            except (TypeError, AttributeError):  # a distribution without arithmetic: as it is
+                return self, 0
+        return ScipyNoise(unit), e
+
     def to_scipy(self) -> Any:
         return self.dist
 
@@ -390,6 +409,15 @@ def _end_remainder(model: ScipyNoise, end: float, side: float, edges: NDArray) -
     return p * k * k / ((k - 1.0) * delta)
 
 
+def _shift_scale(dist: Any, center: float, factor: float) -> Any:
+    """``(dist - center) * factor`` of the new infrastructure (a Mixture part by part)."""
+    stats = _stats()
+    if isinstance(dist, getattr(stats, "Mixture", ())):
+        parts = [_shift_scale(c, center, factor) for c in dist.components]
+        return stats.Mixture(parts, weights=dist.weights)
+    return (dist - center) * factor
+
+
 @functools.lru_cache(maxsize=256)
 def _regularity(model: ScipyNoise) -> str | None:
     for end, side in ((model._lower, 1.0), (model._upper, -1.0)):
@@ -397,13 +425,18 @@ def _regularity(model: ScipyNoise) -> str | None:
             reason = _end_reason(model, end, side)
             if reason is not None:
                 return reason
-    edges, resolved = model._adapted
-    g = float(np.sum(_panels(model, edges)))
+    # the integral in units of the density's scale (the ends above: where the user put them)
+    unit = model.standardized()[0]
+    edges, resolved = unit._adapted
+    g = float(np.sum(_panels(unit, edges)))
     if not (math.isfinite(g) and g > 0.0):
         return f"the Fisher information integral of p'^2/p is not finite (quadrature: {g!r})"
-    for end, side in ((model._lower, 1.0), (model._upper, -1.0)):
-        if math.isfinite(end) and _end_remainder(model, end, side, edges) > _REMAINDER_TOL * g:
-            k, _ = _end_exponent(model, end, side)
+    for end, unit_end, side in (
+        (model._lower, unit._lower, 1.0),
+        (model._upper, unit._upper, -1.0),
+    ):
+        if math.isfinite(end) and _end_remainder(unit, unit_end, side, edges) > _REMAINDER_TOL * g:
+            k, _ = _end_exponent(unit, unit_end, side)
             return (
                 f"density vanishes like |n - {end:g}|^{k:.3g} at the end n={end:g} of its support: "
                 "the integrand p'^2/p is singular there and its integral converges too slowly "

@@ -126,3 +126,25 @@ def test_not_a_continuous_distribution():
         from_scipy(stats.poisson(3.0))
     with pytest.raises(InvalidParameterError, match="continuous"):
         from_scipy("norm")
+
+
+@pytest.mark.parametrize("j", [-400, -50, 50, 400])
+def test_g_in_any_unit(j):
+    # g is computed for the distribution standardized by a power of two near its scale:
+    # a classic one (its loc and scale changed) gives g bit for bit; one of the new
+    # infrastructure is shifted and scaled by scipy, which evaluates the original density
+    # (to the module's stated 1e-10)
+    s = 0.7
+    ref = fisher_information(from_scipy(stats.t(4, loc=s, scale=s)))
+    t = from_scipy(stats.t(4, loc=math.ldexp(s, j), scale=math.ldexp(s, j)))
+    assert fisher_information(t) == math.ldexp(ref, -2 * j)
+    normal = from_scipy(stats.Normal(sigma=math.ldexp(s, j)))
+    assert fisher_information(normal) == pytest.approx(math.ldexp(1 / s**2, -2 * j), rel=1e-10)
+
+
+@pytest.mark.parametrize(
+    "s, match", [(1e-200, "above the largest float"), (1e200, "below the smallest")]
+)
+def test_g_beyond_the_float_range_is_refused_as_for_any_model(s, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        fisher_information(from_scipy(stats.norm(0.0, s)))
