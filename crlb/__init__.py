@@ -13,6 +13,7 @@ bound, a cooperative particle filter and design tools.
 ((25,), True)
 """
 
+from .arrays import ArrayNetwork, array_network, network_from_adjacency, radius_network
 from .bounds import PositionBounds, network_bounds, position_bounds
 from .errors import (
     BandwidthSensitivityWarning,
@@ -64,6 +65,7 @@ __version__ = "0.2.0.dev0"
 
 __all__ = [
     "RSS",
+    "ArrayNetwork",
     "BandwidthSensitivityWarning",
     "Bearing",
     "CrlbError",
@@ -90,6 +92,7 @@ __all__ = [
     "agents",
     "anchor_law",
     "anchors",
+    "array_network",
     "compare_noise_models",
     "fisher_information",
     "fisher_matrix",
@@ -102,7 +105,9 @@ __all__ = [
     "mobile_bounds",
     "mobile_fisher",
     "network_bounds",
+    "network_from_adjacency",
     "position_bounds",
+    "radius_network",
     "random_network",
     "read_mobile",
     "read_network",
