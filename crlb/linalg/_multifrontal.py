@@ -14,8 +14,9 @@ import scipy.sparse as sp
 from numba import njit
 from numba.typed import List
 
-from ._kernels import _mm, _mm_nt, _partial_ldl, _schur, _unit_upper_inverse
-from ._singular import NULL_TOL
+from ._blas import lauum_upper, symm_upper, syr2k_upper, syrk_upper, trsm_upper, trtri_upper
+from ._kernels import _NB, _mm
+from ._singular import EPS, NEG_FACTOR, NOISE_C, NULL_TOL
 from ._symbolic import Symbolic, _permuted_lower_csc
 
 #: Null-vector sweep: a supernode whose incoming values are all below this
@@ -26,6 +27,160 @@ _PRUNE_TOL = 1.0e-3 * NULL_TOL
 # --------------------------------------------------------------------------- #
 # numeric factorization, selected inversion, null vectors
 # --------------------------------------------------------------------------- #
+@njit(cache=True)
+def _assemble_front(s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, rowidx, vals,
+                    cbs, relmap):  # fmt: skip
+    """Upper triangle of the frontal matrix of supernode ``s`` (lower left zero).
+
+    Adds the entries of ``F`` in the supernode's columns and the contribution
+    blocks of its children (their upper triangles: front positions increase
+    with the global index, so upper stays upper). Returns ``None`` if an entry
+    falls outside the symbolic pattern (a bug).
+    """
+    fc = sn_fc[s]
+    ns = sn_ns[s]
+    rows = sn_rows[sn_rptr[s] : sn_rptr[s + 1]]
+    nr = rows.size
+    m = ns + nr
+    for k in range(ns):
+        relmap[fc + k] = k
+    for k in range(nr):
+        relmap[rows[k]] = ns + k
+    A = np.zeros((m, m))
+    bad = False
+    for jj in range(ns):
+        j = fc + jj
+        for p in range(colptr[j], colptr[j + 1]):
+            li = relmap[rowidx[p]]
+            if li < 0:
+                bad = True
+                break
+            A[jj, li] += vals[p]
+    for q in range(ch_ptr[s], ch_ptr[s + 1]):
+        c = ch_idx[q]
+        cb = cbs[c]
+        crows = sn_rows[sn_rptr[c] : sn_rptr[c + 1]]
+        r = crows.size
+        pos = np.empty(r, dtype=np.int64)
+        for a in range(r):
+            pos[a] = relmap[crows[a]]
+            if pos[a] < 0:
+                bad = True
+        if bad:
+            break
+        for a in range(r):
+            pa = pos[a]
+            for b in range(a, r):
+                A[pa, pos[b]] += cb[a, b]
+        cbs[c] = np.empty((0, 0))
+    for k in range(ns):
+        relmap[fc + k] = -1
+    for k in range(nr):
+        relmap[rows[k]] = -1
+    return A, bad
+
+
+@njit(cache=True)
+def _panel_ldl(A, k0, k1, fdiag, trusted, D, neg, uncertain, kappa):
+    """Pivot-by-pivot ``L D L^T`` of the diagonal block ``A[k0:k1, k0:k1]`` (upper), by the rule.
+
+    Row ``j`` becomes row ``j`` of ``U = L^T`` (unit diagonal) and ``D[j]`` its
+    pivot. ``kappa`` is the largest ``F_kk / d_k`` over the nonzero pivots
+    eliminated so far (descendants and earlier rows of this front), and
+    ``tol_j = NOISE_C eps kappa F_jj`` the round-off of pivot ``j``. A pivot
+    ``d_j <= 0`` is set to 0 with its row of ``U`` and recorded in ``neg[j]``
+    when below ``-NEG_FACTOR tol_j`` (suspected indefinite input, verified
+    later). A positive pivot ``<= tol_j`` that is not ``trusted[j]`` (already
+    certified genuine) is set to 0 too, provisionally, and its value recorded
+    in ``uncertain[j]`` for the certificate of :mod:`crlb.linalg._singular`;
+    it does not raise ``kappa``. Returns the updated ``kappa``.
+    """
+    for j in range(k0, k1):
+        for p in range(k0, j):
+            w = A[p, j] * D[p]
+            if w != 0.0:
+                for c in range(j, k1):
+                    A[j, c] -= w * A[p, c]
+        dj = A[j, j]
+        tol = NOISE_C * EPS * kappa * fdiag[j]
+        if dj <= 0.0 or (dj <= tol and not trusted[j]):
+            if dj < -NEG_FACTOR * tol:
+                neg[j] = dj
+            elif dj > 0.0:
+                uncertain[j] = dj
+            D[j] = 0.0
+            for c in range(j + 1, k1):
+                A[j, c] = 0.0
+        else:
+            kappa = max(kappa, fdiag[j] / dj)
+            D[j] = dj
+            inv = 1.0 / dj
+            for c in range(j + 1, k1):
+                A[j, c] *= inv
+        A[j, j] = 1.0
+    return kappa
+
+
+@njit(cache=True)
+def _eliminated_rows(A, flat, k0, k1, c1, D):
+    """Rows ``k0..k1`` of ``U`` in columns ``k1..c1``, and their update of ``A[k1:c1, k1:c1]``.
+
+    With ``U_PP`` the unit upper block just factored and ``B = A[k0:k1,
+    k1:c1]``: ``V = U_PP^{-T} B`` (``dtrsm``), the trailing upper triangle
+    loses ``V^T D^+ V`` (``dsyrk`` on ``D^{+1/2} V``, scaled in place) and
+    ``B`` becomes ``D^+ V`` (zero rows for zero pivots).
+    """
+    m = A.shape[0]
+    nb = c1 - k1
+    trsm_upper(flat, k0 * m + k0, k1 - k0, k0 * m + k1, nb, m, True, True)
+    for j in range(k0, k1):
+        h = 1.0 / np.sqrt(D[j]) if D[j] > 0.0 else 0.0
+        A[j, k1:c1] *= h
+    syrk_upper(flat, k0 * m + k1, k1 - k0, nb, k1 * m + k1, m)
+    for j in range(k0, k1):
+        h = 1.0 / np.sqrt(D[j]) if D[j] > 0.0 else 0.0
+        A[j, k1:c1] *= h
+
+
+@njit(cache=True)
+def _eliminate_front(A, ns, fdiag, trusted, D, neg, uncertain, kin):
+    """Eliminate the first ``ns`` unknowns of the front (upper triangle) by the rule.
+
+    A blocked right-looking ``L D L^T``: panels of ``_NB`` pivots are
+    factored by :func:`_panel_ldl` (the rule needs one pivot at a time) and
+    everything else is LAPACK / BLAS-3 on the front (``dtrsm``, ``dsyrk``,
+    ``dtrtri``, ``dlauum``). On return, in the upper triangles: ``A11 = X D^+
+    X^T`` with ``X = U11^{-1}`` (``L_JJ^{-T} D^+ L_JJ^{-1}``), ``A12 = X U12``
+    (``(L_RJ L_JJ^{-1})^T``) and ``A22`` the contribution block ``A22 - U12^T
+    D U12``. Returns ``(kappa, X)``, ``X`` a copy of ``U11^{-1}`` when some
+    pivot is zero (the null vectors need it), else an empty array.
+    """
+    m = A.shape[0]
+    nr = m - ns
+    flat = A.reshape(m * m)
+    kappa = kin
+    for k0 in range(0, ns, _NB):
+        k1 = min(k0 + _NB, ns)
+        kappa = _panel_ldl(A, k0, k1, fdiag, trusted, D, neg, uncertain, kappa)
+        if k1 < ns:
+            _eliminated_rows(A, flat, k0, k1, ns, D)
+    if nr > 0:
+        _eliminated_rows(A, flat, 0, ns, m, D)
+        trsm_upper(flat, 0, ns, ns, nr, m, False, True)  # X U12
+    trtri_upper(flat, 0, ns, m)  # X = U11^{-1}, unit diagonal kept
+    X = np.empty((0, 0))
+    for j in range(ns):
+        if D[j] == 0.0:
+            X = A[:ns, :ns].copy()  # zeros below the diagonal
+            break
+    for j in range(ns):  # Y = X D^{+1/2}, then Y Y^T
+        h = 1.0 / np.sqrt(D[j]) if D[j] > 0.0 else 0.0
+        for i in range(j + 1):
+            A[i, j] *= h
+    lauum_upper(flat, 0, ns, m)
+    return kappa, X
+
+
 @njit(cache=True)
 def _factorize(
     sn_fc,
@@ -41,83 +196,52 @@ def _factorize(
     trusted,
     uoff,
     loff,
+    X_all,
+    Ainv_all,
+    LhT_all,
 ):
+    """Multifrontal ``L D L^T`` in postorder; fills ``Ainv_all``, ``LhT_all`` and, for the
+    supernodes with a zero pivot, ``X_all`` (left as given elsewhere: only the null
+    vectors of zero pivots read ``X``)."""
     nsn = sn_fc.size
     n = fdiag.size
     D = np.zeros(n)
     neg = np.zeros(n)  # negative pivots beyond the tolerance (set to zero)
     uncertain = np.zeros(n)  # small positive pivots (set to zero provisionally), to certify
-    X_all = np.empty(uoff[nsn])
-    Ainv_all = np.empty(uoff[nsn])
-    LhT_all = np.empty(loff[nsn])
     relmap = np.full(n, -1, dtype=np.int64)
     kappa = np.zeros(nsn)  # largest F_kk / d_k in each subtree (round-off scale)
+    singular = np.zeros(nsn, dtype=np.bool_)  # fronts with a zero pivot
     cbs = List()
     for _s in range(nsn):
         cbs.append(np.empty((0, 0)))
     for s in range(nsn):
         fc = sn_fc[s]
         ns = sn_ns[s]
-        rows = sn_rows[sn_rptr[s] : sn_rptr[s + 1]]
-        nr = rows.size
-        m = ns + nr
-        for k in range(ns):
-            relmap[fc + k] = k
-        for k in range(nr):
-            relmap[rows[k]] = ns + k
-        A = np.zeros((m, m))
-        for jj in range(ns):
-            j = fc + jj
-            for p in range(colptr[j], colptr[j + 1]):
-                li = relmap[rowidx[p]]
-                if li < 0:
-                    return -2, s, D, neg, uncertain, X_all, Ainv_all, LhT_all
-                A[li, jj] += vals[p]
-                if li != jj:
-                    A[jj, li] += vals[p]
-        for q in range(ch_ptr[s], ch_ptr[s + 1]):
-            c = ch_idx[q]
-            cb = cbs[c]
-            crows = sn_rows[sn_rptr[c] : sn_rptr[c + 1]]
-            r = crows.size
-            pos = np.empty(r, dtype=np.int64)
-            for a in range(r):
-                pos[a] = relmap[crows[a]]
-                if pos[a] < 0:
-                    return -2, s, D, neg, uncertain, X_all, Ainv_all, LhT_all
-            for a in range(r):
-                pa = pos[a]
-                for b in range(r):
-                    A[pa, pos[b]] += cb[a, b]
-            cbs[c] = np.empty((0, 0))
-        for k in range(m):
-            if k < ns:
-                relmap[fc + k] = -1
-            else:
-                relmap[rows[k - ns]] = -1
-        Dl = D[fc : fc + ns]
+        nr = sn_rptr[s + 1] - sn_rptr[s]
+        A, bad = _assemble_front(
+            s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, rowidx, vals, cbs, relmap
+        )
+        if bad:
+            return -2, s, D, neg, uncertain, singular
         kin = 0.0
         for q in range(ch_ptr[s], ch_ptr[s + 1]):
             kin = max(kin, kappa[ch_idx[q]])
-        kappa[s] = _partial_ldl(
-            A, ns, fdiag[fc : fc + ns], trusted[fc : fc + ns], Dl, neg[fc : fc + ns],
-            uncertain[fc : fc + ns], kin,
+        kappa[s], X = _eliminate_front(
+            A, ns, fdiag[fc : fc + ns], trusted[fc : fc + ns], D[fc : fc + ns],
+            neg[fc : fc + ns], uncertain[fc : fc + ns], kin,
         )  # fmt: skip
-        X = _unit_upper_inverse(A, ns)
-        Y = X.copy()
-        for j in range(ns):
-            dp = 1.0 / Dl[j] if Dl[j] > 0.0 else 0.0
-            Y[:, j] *= dp
-        Ainv = _mm_nt(Y, X)
+        if X.size:
+            singular[s] = True
+            X_all[uoff[s] : uoff[s] + ns * ns] = X.ravel()
         o = uoff[s]
-        X_all[o : o + ns * ns] = X.ravel()
-        Ainv_all[o : o + ns * ns] = Ainv.ravel()
+        for i in range(ns):  # the upper triangle, row by row
+            Ainv_all[o + i * ns + i : o + (i + 1) * ns] = A[i, i:ns]
         if nr > 0:
-            U12, CB = _schur(A, ns, Dl)
-            LhT = _mm(X, U12)
-            LhT_all[loff[s] : loff[s] + ns * nr] = LhT.ravel()
-            cbs[s] = CB
-    return 0, 0, D, neg, uncertain, X_all, Ainv_all, LhT_all
+            o = loff[s]
+            for i in range(ns):
+                LhT_all[o + i * nr : o + (i + 1) * nr] = A[i, ns:]
+            cbs[s] = A[ns:, ns:].copy()
+    return 0, 0, D, neg, uncertain, singular
 
 
 @njit(cache=True)
@@ -150,10 +274,14 @@ def _front_positions(rows, pfc, pns, prows):
 def _selected_inverse(
     sn_fc, sn_ns, sn_rptr, sn_rows, sn_parent, nchild, Ainv_all, LhT_all, uoff, loff
 ):
-    """Diagonal block ``G_JJ`` of every supernode ``J``, flattened (offsets ``uoff``).
+    """Upper triangle of the diagonal block ``G_JJ`` of every supernode ``J``, flattened
+    (offsets ``uoff``, row-major; the entries below the diagonal are not written).
 
-    Supernodes are visited from the root down; the dense ``G`` on ``J u R`` of
-    a supernode is kept until its last child has gathered its ``G_RR`` from it.
+    Supernodes are visited from the root down. The front ``G`` on ``J u R``
+    (upper triangle) is built in one ``m x m`` array: ``G_RR`` gathered from
+    the parent's front, ``G_JR = -LhT G_RR`` (``dsymm``) and ``G_JJ = A_JJ^{-1}
+    - LhT G_JR^T`` (``dsyr2k``: the product is symmetric); it is kept until the
+    last child has gathered its own ``G_RR`` from it.
     """
     nsn = sn_fc.size
     out = np.empty(uoff[nsn])
@@ -165,46 +293,26 @@ def _selected_inverse(
         ns = sn_ns[s]
         rows = sn_rows[sn_rptr[s] : sn_rptr[s + 1]]
         nr = rows.size
+        m = ns + nr
         o = uoff[s]
-        Ainv = Ainv_all[o : o + ns * ns].reshape((ns, ns))
         p = sn_parent[s]
-        if nr == 0:
-            GJJ = Ainv.copy()
-            GJR = np.empty((ns, 0))
-            GRR = np.empty((0, 0))
-        else:
-            pfc = sn_fc[p]
-            pns = sn_ns[p]
-            prows = sn_rows[sn_rptr[p] : sn_rptr[p + 1]]
-            pos = _front_positions(rows, pfc, pns, prows)
+        G = np.empty((m, m))
+        for i in range(ns):
+            G[i, i:ns] = Ainv_all[o + i * ns + i : o + (i + 1) * ns]
+        if nr > 0:
+            pos = _front_positions(rows, sn_fc[p], sn_ns[p], sn_rows[sn_rptr[p] : sn_rptr[p + 1]])
             Gp = fronts[p]
-            GRR = np.empty((nr, nr))
             for a in range(nr):
                 pa = pos[a]
-                for b in range(nr):
-                    GRR[a, b] = Gp[pa, pos[b]]
+                for b in range(a, nr):
+                    G[ns + a, ns + b] = Gp[pa, pos[b]]
             LhT = LhT_all[loff[s] : loff[s] + ns * nr].reshape((ns, nr))
-            GJR = _mm(LhT, GRR)
-            GJR *= -1.0
-            GJJ = Ainv - _mm_nt(LhT, GJR)
-        # symmetrize the diagonal block (round-off) and store it
+            flat = G.reshape(m * m)
+            symm_upper(flat, ns * m + ns, nr, m, LhT, ns, flat, ns, m)  # G_JR = -LhT G_RR
+            syr2k_upper(LhT, ns, nr, flat, ns, m, flat, 0, m)  # G_JJ -= LhT G_JR^T
         for i in range(ns):
-            for j in range(i, ns):
-                v = 0.5 * (GJJ[i, j] + GJJ[j, i])
-                out[o + i * ns + j] = v
-                out[o + j * ns + i] = v
+            out[o + i * ns + i : o + (i + 1) * ns] = G[i, i:ns]
         if nchild[s] > 0:
-            m = ns + nr
-            G = np.empty((m, m))
-            for i in range(ns):
-                for j in range(ns):
-                    G[i, j] = GJJ[i, j]
-                for j in range(nr):
-                    G[i, ns + j] = GJR[i, j]
-                    G[ns + j, i] = GJR[i, j]
-            for i in range(nr):
-                for j in range(nr):
-                    G[ns + i, ns + j] = GRR[i, j]
             fronts[s] = G
         if p >= 0:
             remaining[p] -= 1
@@ -343,6 +451,7 @@ class Factor:
     neg: np.ndarray  # negative pivots far below zero (set to zero), to check for indefiniteness
     uncertain: np.ndarray  # small positive pivots, set to zero provisionally, to certify
     lower: tuple  # lower triangle of the permuted F in CSC (colptr, rowidx, vals)
+    singular: np.ndarray  # supernodes with a zero pivot (their X = U11^{-1} is kept)
 
 
 def permuted_lower(sym: Symbolic, F: sp.csr_array) -> tuple:
@@ -356,7 +465,11 @@ def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray, trusted: np.nd
     """Multifrontal ``L D L^T`` of the permuted ``F``; pivots ``trusted[j]`` are certified
     genuine (kept however small)."""
     colptr, rowidx, vals = lower
-    status, where, D, neg, uncertain, X_all, Ainv_all, LhT_all = _factorize(
+    nsn = sym.sn_fc.size
+    X_all = np.zeros(sym.uoff[nsn])  # calloc: pages stay unmapped where never written
+    Ainv_all = np.empty(sym.uoff[nsn])
+    LhT_all = np.empty(sym.loff[nsn])
+    status, where, D, neg, uncertain, singular = _factorize(
         sym.sn_fc,
         sym.sn_ns,
         sym.sn_rptr,
@@ -370,12 +483,15 @@ def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray, trusted: np.nd
         trusted,
         sym.uoff,
         sym.loff,
+        X_all,
+        Ainv_all,
+        LhT_all,
     )
     if status == -2:  # pragma: no cover - would be a bug in the symbolic analysis
         raise RuntimeError(
             f"internal error: entry outside the symbolic pattern (supernode {where})"
         )
-    return Factor(D, X_all, Ainv_all, LhT_all, neg, uncertain, lower)
+    return Factor(D, X_all, Ainv_all, LhT_all, neg, uncertain, lower, singular)
 
 
 def sweep_args(sym: Symbolic, fac: Factor) -> tuple:

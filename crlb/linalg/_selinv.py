@@ -14,8 +14,10 @@ wanted blocks, exactly (up to round-off), in four steps:
    coordinates of an agent stay together.
 2. **Factorization.** A multifrontal supernodal ``F = L D L^T``: columns with
    the same pattern in ``L`` are grouped (supernodes, relaxed a little) and
-   each group is eliminated as one dense frontal matrix, so most of the work
-   runs in BLAS matrix products.
+   each group is eliminated as one dense frontal matrix by a blocked
+   ``L D L^T`` whose pivots are decided one at a time (the rule of step 4) in
+   panels of 64 and whose other work is LAPACK / BLAS-3 on the front
+   (``dtrsm``, ``dsyrk``, ``dtrtri``, ``dlauum``; :mod:`crlb.linalg._blas`).
 3. **Selected inversion.** The Takahashi recurrence
    ``Z = D^{-1} L^{-1} + (I - L^T) Z`` gives every entry of ``Z = F^{-1}`` on
    the pattern of ``L`` from entries further down and right, which lie in that
@@ -24,7 +26,7 @@ wanted blocks, exactly (up to round-off), in four steps:
    ``Z_RJ = -Z_RR L_RJ L_JJ^{-1}`` and
    ``Z_JJ = L_JJ^{-T} D_J^{-1} L_JJ^{-1} - (L_RJ L_JJ^{-1})^T Z_RJ``. Only the
    dense blocks ``Z`` on ``J u R`` are kept, and only while the supernodes
-   below need them.
+   below need them (``dsymm`` and ``dgemm`` on the front).
 4. **Singular F.** The rule of :mod:`crlb.linalg._singular`: a pivot that
    may be round-off (``0 < d_j <= 100 eps kappa_j F_jj``) is set to zero and
    certified with ``v = L^{-T} e_j``: it stays zero when
@@ -65,10 +67,9 @@ With one unit of y information per agent (say a prior) both are localized:
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 
 from crlb.errors import InvalidParameterError
 
@@ -85,7 +86,7 @@ from ._multifrontal import (
     sweep_args,
 )
 from ._singular import CERT, DEFAULT_RTOL, EPS, NULL_TOL, check_rtol, identifiable
-from ._symbolic import Symbolic, analyze
+from ._symbolic import Symbolic, analyze, stopwatch
 
 __all__ = ["NULL_TOL", "certified_nullity", "inverse_diagonal_blocks"]
 
@@ -190,6 +191,49 @@ def _null_space_free(sym: Symbolic, fac: Factor, fdiag_new: np.ndarray) -> np.nd
 # --------------------------------------------------------------------------- #
 # input checks and front end
 # --------------------------------------------------------------------------- #
+@njit(cache=True)
+def _asymmetry(indptr, indices, data):
+    """Largest ``|F_ij - F_ji|`` of a CSR matrix with sorted, unique indices, and where.
+
+    One pass: rows are visited in order, so the entries below the diagonal of
+    row ``j`` are met, in column order, as the mirrors of the entries above
+    the diagonal of the rows before; ``cursor[j]`` walks them. An entry
+    without a mirror counts against an implicit zero.
+    """
+    n = indptr.size - 1
+    cursor = indptr[:-1].copy()
+    worst = 0.0
+    wi = 0
+    wj = 0
+    for i in range(n):
+        p0 = indptr[i]
+        while p0 < indptr[i + 1] and indices[p0] < i:
+            p0 += 1
+        # entries of row i below the diagonal that no earlier row mirrored
+        for q in range(cursor[i], p0):
+            if abs(data[q]) > worst:
+                worst, wi, wj = abs(data[q]), i, indices[q]
+        for p in range(p0, indptr[i + 1]):
+            j = indices[p]
+            if j == i:
+                continue
+            # the mirror of (i, j) is the next entry below the diagonal of row j
+            q = cursor[j]
+            while q < indptr[j + 1] and indices[q] < i:
+                if abs(data[q]) > worst:  # (j, indices[q]) has no mirror
+                    worst, wi, wj = abs(data[q]), j, indices[q]
+                q += 1
+            if q < indptr[j + 1] and indices[q] == i:
+                d = abs(data[p] - data[q])
+                q += 1
+            else:
+                d = abs(data[p])
+            if d > worst:
+                worst, wi, wj = d, i, j
+            cursor[j] = q
+    return worst, wi, wj
+
+
 def _check_matrix(F) -> tuple[sp.csr_array, np.ndarray]:
     if not sp.issparse(F):
         arr = np.asarray(F, dtype=float)
@@ -209,19 +253,7 @@ def _check_matrix(F) -> tuple[sp.csr_array, np.ndarray]:
     F.eliminate_zeros()
     scale = float(np.abs(F.data).max()) if F.nnz else 0.0
     F.sort_indices()
-    Ft = sp.csr_array(F.T)
-    Ft.sort_indices()
-    if np.array_equal(F.indptr, Ft.indptr) and np.array_equal(F.indices, Ft.indices):
-        diff = F.data - Ft.data  # same pattern: compare the values directly
-        k = int(np.argmax(np.abs(diff))) if F.nnz else 0
-        worst = abs(float(diff[k])) if F.nnz else 0.0
-        i = int(np.searchsorted(F.indptr, k, side="right") - 1) if F.nnz else 0
-        j = int(F.indices[k]) if F.nnz else 0
-    else:
-        c = (F - Ft).tocoo()
-        k = int(np.argmax(np.abs(c.data))) if c.nnz else 0
-        worst = abs(float(c.data[k])) if c.nnz else 0.0
-        i, j = (int(c.row[k]), int(c.col[k])) if c.nnz else (0, 0)
+    worst, i, j = _asymmetry(F.indptr, F.indices, F.data)
     if worst > _SYM_TOL * scale:
         raise InvalidParameterError(
             f"F is not symmetric: |F[{i}, {j}] - F[{j}, {i}]| = {worst:.3e} exceeds "
@@ -351,43 +383,42 @@ def _inverse_diagonal_blocks(F, blocks, *, rtol=DEFAULT_RTOL, method="auto", che
     if method not in ("auto", "sparse", "dense"):
         raise InvalidParameterError(f"method must be 'auto', 'sparse' or 'dense', got {method!r}")
     check_rtol(rtol)
-    t0 = time.perf_counter()
-    if checked:
-        F = sp.csr_array(F)
-        fdiag = F.diagonal()
-    else:
-        F, fdiag = _check_matrix(F)
-    n = F.shape[0]
-    b = _check_blocks(blocks, n)
-    t_check = time.perf_counter() - t0
+    times: dict = {}
+    cpu: dict = {}
+    with stopwatch(times, cpu, "check"):
+        if checked:
+            F = sp.csr_array(F)
+            fdiag = F.diagonal()
+        else:
+            F, fdiag = _check_matrix(F)
+        n = F.shape[0]
+        b = _check_blocks(blocks, n)
     if method == "auto":
         method = "dense" if n <= 64 else "sparse"
     nb, d = b.shape
     if n == 0:
         return np.zeros((nb, d, d)), np.ones(nb, dtype=bool), None
     sym = analyze(F, b, method)
-    sym.times["check"] = t_check
+    sym.times.update(times)
+    sym.cpu.update(cpu)
     with single_threaded_blas():
-        t0 = time.perf_counter()
-        fac = _certified_factor(sym, F, fdiag)
-        sym.times["factor"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        diag = _selected_inverse(
-            sym.sn_fc,
-            sym.sn_ns,
-            sym.sn_rptr,
-            sym.sn_rows,
-            sym.sn_parent,
-            sym.nchild,
-            fac.Ainv_all,
-            fac.LhT_all,
-            sym.uoff,
-            sym.loff,
-        )
-        sym.times["selinv"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        ok_new = _null_space_free(sym, fac, fdiag[sym.dof_order])
-        sym.times["null"] = time.perf_counter() - t0
+        with sym.phase("factor"):
+            fac = _certified_factor(sym, F, fdiag)
+        with sym.phase("selinv"):
+            diag = _selected_inverse(
+                sym.sn_fc,
+                sym.sn_ns,
+                sym.sn_rptr,
+                sym.sn_rows,
+                sym.sn_parent,
+                sym.nchild,
+                fac.Ainv_all,
+                fac.LhT_all,
+                sym.uoff,
+                sym.loff,
+            )
+        with sym.phase("null"):
+            ok_new = _null_space_free(sym, fac, fdiag[sym.dof_order])
     # read the user blocks off the supernode diagonal blocks
     newblk = np.empty(sym.block_of_new.size, dtype=np.int64)
     newblk[sym.block_of_new] = np.arange(sym.block_of_new.size)
@@ -398,11 +429,13 @@ def _inverse_diagonal_blocks(F, blocks, *, rtol=DEFAULT_RTOL, method="auto", che
     first = sym.bstart[pos] - sym.sn_fc[s]  # local offset of the block in its supernode
     ns = sym.sn_ns[s]
     a = np.arange(d)
+    lo = np.minimum(a[:, None], a[None, :])  # diag holds the upper triangles only
+    hi = np.maximum(a[:, None], a[None, :])
     idx = (
         sym.uoff[s][:, None, None]
-        + (first[:, None, None] + a[None, :, None]) * ns[:, None, None]
+        + (first[:, None, None] + lo[None]) * ns[:, None, None]
         + first[:, None, None]
-        + a[None, None, :]
+        + hi[None]
     )
     cov = diag[idx]
     ok = ok_new[pos]

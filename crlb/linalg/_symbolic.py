@@ -9,6 +9,7 @@ structure is expanded to the dofs (:func:`analyze`).
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -219,6 +220,21 @@ def _permuted_lower_csc(indptr, indices, data, newpos):
     return cnt, rowidx, vals
 
 
+@contextmanager
+def stopwatch(times: dict, cpu: dict, name: str):
+    """Record the wall-clock (``times``) and CPU seconds (``cpu``) of a phase.
+
+    On a shared machine the CPU time is the one to compare: it does not count
+    the time the process waited for a core.
+    """
+    t0, c0 = time.perf_counter(), time.process_time()
+    try:
+        yield
+    finally:
+        times[name] = times.get(name, 0.0) + time.perf_counter() - t0
+        cpu[name] = cpu.get(name, 0.0) + time.process_time() - c0
+
+
 @dataclass
 class Symbolic:
     """Ordering and supernodal structure (dof level, permuted numbering)."""
@@ -239,7 +255,12 @@ class Symbolic:
     sn_bstart: np.ndarray  # first new block of each supernode (size nsn + 1)
     uoff: np.ndarray
     loff: np.ndarray
-    times: dict = field(default_factory=dict)
+    times: dict = field(default_factory=dict)  # wall-clock seconds per phase
+    cpu: dict = field(default_factory=dict)  # CPU seconds per phase
+
+    def phase(self, name: str):
+        """Context that times a phase into ``times`` and ``cpu``."""
+        return stopwatch(self.times, self.cpu, name)
 
     @property
     def nnz_l(self) -> int:
@@ -268,8 +289,17 @@ def _block_members(blocks: np.ndarray, n: int):
 
 
 def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -> Symbolic:
-    times = {}
-    t0 = time.perf_counter()
+    times: dict = {}
+    cpu: dict = {}
+    with stopwatch(times, cpu, "ordering"):
+        bid, nblk, size, members, mptr, order, gptr, gind = _order(F, blocks, method)
+    with stopwatch(times, cpu, "symbolic"):
+        return _structure(F.shape[0], bid, nblk, size, members, mptr, order, gptr, gind, method,
+                          relax, times, cpu)  # fmt: skip
+
+
+def _order(F: sp.csr_array, blocks: np.ndarray, method: str):
+    """Blocks, their graph and its nested-dissection order (natural for ``"dense"``)."""
     n = F.shape[0]
     bid, nblk, size, members, mptr = _block_members(blocks, n)
     gptr, gind = _block_graph(F.indptr.astype(np.int64), F.indices.astype(np.int64), bid, nblk)
@@ -277,8 +307,11 @@ def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -
         order = np.arange(nblk)
     else:
         order = nested_dissection(gptr, gind)
-    times["ordering"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
+    return bid, nblk, size, members, mptr, order, gptr, gind
+
+
+def _structure(n, bid, nblk, size, members, mptr, order, gptr, gind, method, relax, times, cpu):
+    """Elimination tree, supernodes and their rows, expanded to the dofs."""
     parent = elimination_tree(gptr, gind, order)
     post = postorder(parent)
     order = order[post]
@@ -311,7 +344,6 @@ def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -
     uoff[1:] = np.cumsum(sn_ns * sn_ns)
     loff = np.zeros(sn_fc.size + 1, dtype=np.int64)
     loff[1:] = np.cumsum(sn_ns * np.diff(drptr))
-    times["symbolic"] = time.perf_counter() - t0
     return Symbolic(
         n=n,
         dof_order=dof_order,
@@ -330,4 +362,5 @@ def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -
         uoff=uoff,
         loff=loff,
         times=times,
+        cpu=cpu,
     )

@@ -536,11 +536,8 @@ def test_separator_is_minimum_vertex_cover(seed):
         V,
         G.indptr.astype(np.int64),
         G.indices.astype(np.int64),
-        np.ones(n, dtype=np.int64),
-        1,
         level,
         0,
-        np.empty(n, dtype=np.int64),
         insep,
     )
     r, c = B.nonzero()
