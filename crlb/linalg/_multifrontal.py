@@ -16,7 +16,7 @@ from numba.typed import List
 
 from ._blas import lauum_upper, symm_upper, syr2k_upper, syrk_upper, trsm_upper, trtri_upper
 from ._kernels import _NB, _mm
-from ._singular import EPS, NEG_FACTOR, NOISE_C, NULL_TOL
+from ._singular import CERT, EPS, NEG_FACTOR, NOISE_C, NULL_TOL
 from ._symbolic import Symbolic, _permuted_lower_csc
 
 #: Null-vector sweep: a supernode whose incoming values are all below this
@@ -81,19 +81,20 @@ def _assemble_front(s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, r
 
 
 @njit(cache=True)
-def _panel_ldl(A, k0, k1, fdiag, trusted, D, neg, uncertain, kappa):
+def _panel_ldl(A, k0, k1, fdiag, D, neg, zeroed, kappa, cert):
     """Pivot-by-pivot ``L D L^T`` of the diagonal block ``A[k0:k1, k0:k1]`` (upper), by the rule.
 
     Row ``j`` becomes row ``j`` of ``U = L^T`` (unit diagonal) and ``D[j]`` its
     pivot. ``kappa`` is the largest ``F_kk / d_k`` over the nonzero pivots
     eliminated so far (descendants and earlier rows of this front), and
     ``tol_j = NOISE_C eps kappa F_jj`` the round-off of pivot ``j``. A pivot
-    ``d_j <= 0`` is set to 0 with its row of ``U`` and recorded in ``neg[j]``
+    ``d_j <= 0`` is set to 0 with its row of ``U``, and recorded in ``neg[j]``
     when below ``-NEG_FACTOR tol_j`` (suspected indefinite input, verified
-    later). A positive pivot ``<= tol_j`` that is not ``trusted[j]`` (already
-    certified genuine) is set to 0 too, provisionally, and its value recorded
-    in ``uncertain[j]`` for the certificate of :mod:`crlb.linalg._singular`;
-    it does not raise ``kappa``. Returns the updated ``kappa``.
+    later). A positive pivot ``<= tol_j`` may be round-off: it is certified
+    on the spot (the rule of :mod:`crlb.linalg._singular`): zero, recorded in
+    ``zeroed[j]``, when ``d_j <= CERT eps |v|^T |F| |v|`` for ``v = L^{-T}
+    e_j`` (:func:`_pivot_scale`), else kept; it does not raise ``kappa``.
+    Returns the updated ``kappa``.
     """
     for j in range(k0, k1):
         for p in range(k0, j):
@@ -103,11 +104,14 @@ def _panel_ldl(A, k0, k1, fdiag, trusted, D, neg, uncertain, kappa):
                     A[j, c] -= w * A[p, c]
         dj = A[j, j]
         tol = NOISE_C * EPS * kappa * fdiag[j]
-        if dj <= 0.0 or (dj <= tol and not trusted[j]):
+        zero = dj <= 0.0
+        if dj <= 0.0:
             if dj < -NEG_FACTOR * tol:
                 neg[j] = dj
-            elif dj > 0.0:
-                uncertain[j] = dj
+        elif dj <= tol and dj <= CERT * EPS * _pivot_scale(A, j, cert):
+            zeroed[j] = dj
+            zero = True
+        if zero:
             D[j] = 0.0
             for c in range(j + 1, k1):
                 A[j, c] = 0.0
@@ -143,7 +147,7 @@ def _eliminated_rows(A, flat, k0, k1, c1, D):
 
 
 @njit(cache=True)
-def _eliminate_front(A, ns, fdiag, trusted, D, neg, uncertain, kin):
+def _eliminate_front(A, ns, fdiag, D, neg, zeroed, kin, cert):
     """Eliminate the first ``ns`` unknowns of the front (upper triangle) by the rule.
 
     A blocked right-looking ``L D L^T``: panels of ``_NB`` pivots are
@@ -161,7 +165,7 @@ def _eliminate_front(A, ns, fdiag, trusted, D, neg, uncertain, kin):
     kappa = kin
     for k0 in range(0, ns, _NB):
         k1 = min(k0 + _NB, ns)
-        kappa = _panel_ldl(A, k0, k1, fdiag, trusted, D, neg, uncertain, kappa)
+        kappa = _panel_ldl(A, k0, k1, fdiag, D, neg, zeroed, kappa, cert)
         if k1 < ns:
             _eliminated_rows(A, flat, k0, k1, ns, D)
     if nr > 0:
@@ -193,7 +197,7 @@ def _factorize(
     rowidx,
     vals,
     fdiag,
-    trusted,
+    first,
     uoff,
     loff,
     X_all,
@@ -207,7 +211,7 @@ def _factorize(
     n = fdiag.size
     D = np.zeros(n)
     neg = np.zeros(n)  # negative pivots beyond the tolerance (set to zero)
-    uncertain = np.zeros(n)  # small positive pivots (set to zero provisionally), to certify
+    zeroed = np.zeros(n)  # small positive pivots certified as round-off (set to zero)
     relmap = np.full(n, -1, dtype=np.int64)
     kappa = np.zeros(nsn)  # largest F_kk / d_k in each subtree (round-off scale)
     singular = np.zeros(nsn, dtype=np.bool_)  # fronts with a zero pivot
@@ -222,13 +226,14 @@ def _factorize(
             s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, rowidx, vals, cbs, relmap
         )
         if bad:
-            return -2, s, D, neg, uncertain, singular
+            return -2, s, D, neg, zeroed, singular
         kin = 0.0
         for q in range(ch_ptr[s], ch_ptr[s + 1]):
             kin = max(kin, kappa[ch_idx[q]])
+        cert = (s, first[s], sn_fc, sn_ns, sn_rptr, sn_rows, LhT_all, loff, colptr, rowidx, vals)
         kappa[s], X = _eliminate_front(
-            A, ns, fdiag[fc : fc + ns], trusted[fc : fc + ns], D[fc : fc + ns],
-            neg[fc : fc + ns], uncertain[fc : fc + ns], kin,
+            A, ns, fdiag[fc : fc + ns], D[fc : fc + ns], neg[fc : fc + ns],
+            zeroed[fc : fc + ns], kin, cert,
         )  # fmt: skip
         if X.size:
             singular[s] = True
@@ -241,7 +246,7 @@ def _factorize(
             for i in range(ns):
                 LhT_all[o + i * nr : o + (i + 1) * nr] = A[i, ns:]
             cbs[s] = A[ns:, ns:].copy()
-    return 0, 0, D, neg, uncertain, singular
+    return 0, 0, D, neg, zeroed, singular
 
 
 @njit(cache=True)
@@ -354,26 +359,15 @@ def _subtree_first(parent):
 
 
 @njit(cache=True)
-def _null_sweep(s0, locs, first, sn_fc, sn_ns, sn_rptr, sn_rows, X_all, LhT_all, uoff, loff):
-    """Null vectors ``L^{-T} e_j`` for the zero pivots ``fc[s0] + locs`` of supernode ``s0``.
+def _sweep_subtree(V, base, top, s0, first, runmax, sn_fc, sn_ns, sn_rptr, sn_rows, LhT_all, loff):
+    """Carry vectors ``L^{-T} e_j`` down from supernode ``s0`` to its descendants.
 
-    Their support lies in the subtree of ``s0``, i.e. supernodes
-    ``first..s0`` whose dofs are ``base..top-1``; returns ``(V, base)`` with
-    ``V`` of shape ``(top - base, len(locs))``.
+    ``V`` (rows: dofs ``base..top-1``, those of supernodes ``first..s0``) holds
+    their entries on ``s0``; each descendant ``s`` gets ``v_J = -LhT_s v_R``.
+    A supernode whose incoming values are all below ``_PRUNE_TOL`` of the
+    running ``max |v|`` is skipped (its values stay 0).
     """
-    k = locs.size
-    base = sn_fc[first]
-    top = sn_fc[s0] + sn_ns[s0]
-    V = np.zeros((top - base, k))
-    runmax = np.zeros(k)
-    ns0 = sn_ns[s0]
-    o = uoff[s0]
-    X = X_all[o : o + ns0 * ns0].reshape((ns0, ns0))
-    for q in range(k):
-        for i in range(ns0):
-            v = X[i, locs[q]]
-            V[sn_fc[s0] - base + i, q] = v
-            runmax[q] = max(runmax[q], abs(v))
+    k = V.shape[1]
     for s in range(s0 - 1, first - 1, -1):
         ns = sn_ns[s]
         rows = sn_rows[sn_rptr[s] : sn_rptr[s + 1]]
@@ -398,7 +392,60 @@ def _null_sweep(s0, locs, first, sn_fc, sn_ns, sn_rptr, sn_rows, X_all, LhT_all,
                 v = -vJ[i, q]
                 V[fc - base + i, q] = v
                 runmax[q] = max(runmax[q], abs(v))
+
+
+@njit(cache=True)
+def _null_sweep(s0, locs, first, sn_fc, sn_ns, sn_rptr, sn_rows, X_all, LhT_all, uoff, loff):
+    """Null vectors ``L^{-T} e_j`` for the zero pivots ``fc[s0] + locs`` of supernode ``s0``.
+
+    Their support lies in the subtree of ``s0``, i.e. supernodes
+    ``first..s0`` whose dofs are ``base..top-1``; returns ``(V, base)`` with
+    ``V`` of shape ``(top - base, len(locs))``.
+    """
+    k = locs.size
+    base = sn_fc[first]
+    top = sn_fc[s0] + sn_ns[s0]
+    V = np.zeros((top - base, k))
+    runmax = np.zeros(k)
+    ns0 = sn_ns[s0]
+    o = uoff[s0]
+    X = X_all[o : o + ns0 * ns0].reshape((ns0, ns0))
+    for q in range(k):
+        for i in range(ns0):
+            v = X[i, locs[q]]
+            V[sn_fc[s0] - base + i, q] = v
+            runmax[q] = max(runmax[q], abs(v))
+    _sweep_subtree(V, base, top, s0, first, runmax, sn_fc, sn_ns, sn_rptr, sn_rows, LhT_all, loff)
     return V, base
+
+
+@njit(cache=True)
+def _pivot_scale(A, j, cert):
+    """``|v|^T |F| |v|`` for ``v = L^{-T} e_j``, ``j`` local to the front being eliminated.
+
+    Called for an uncertain pivot, when the rows ``< j`` of ``U`` in the front
+    (upper triangle of ``A``) and every descendant are final: ``v`` does not
+    depend on pivot ``j`` or later ones. On the front, ``v_J = U_JJ^{-1} e_j``
+    (back substitution, zero below ``j``); below, :func:`_sweep_subtree`.
+    """
+    s0, first, sn_fc, sn_ns, sn_rptr, sn_rows, LhT_all, loff, colptr, rowidx, vals = cert
+    base = sn_fc[first]
+    fc = sn_fc[s0]
+    top = fc + sn_ns[s0]
+    V = np.zeros((top - base, 1))
+    x = np.zeros(j + 1)
+    x[j] = 1.0
+    for i in range(j - 1, -1, -1):
+        t = 0.0
+        for k in range(i + 1, j + 1):
+            t -= A[i, k] * x[k]
+        x[i] = t
+    runmax = np.zeros(1)
+    for i in range(j + 1):
+        V[fc - base + i, 0] = x[i]
+        runmax[0] = max(runmax[0], abs(x[i]))
+    _sweep_subtree(V, base, top, s0, first, runmax, sn_fc, sn_ns, sn_rptr, sn_rows, LhT_all, loff)
+    return _quad_form(np.ascontiguousarray(V[:, 0]), base, colptr, rowidx, vals)[1]
 
 
 @njit(cache=True)
@@ -449,7 +496,7 @@ class Factor:
     Ainv_all: np.ndarray
     LhT_all: np.ndarray
     neg: np.ndarray  # negative pivots far below zero (set to zero), to check for indefiniteness
-    uncertain: np.ndarray  # small positive pivots, set to zero provisionally, to certify
+    zeroed: np.ndarray  # small positive pivots certified as round-off (set to zero)
     lower: tuple  # lower triangle of the permuted F in CSC (colptr, rowidx, vals)
     singular: np.ndarray  # supernodes with a zero pivot (their X = U11^{-1} is kept)
 
@@ -461,15 +508,14 @@ def permuted_lower(sym: Symbolic, F: sp.csr_array) -> tuple:
     )
 
 
-def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray, trusted: np.ndarray) -> Factor:
-    """Multifrontal ``L D L^T`` of the permuted ``F``; pivots ``trusted[j]`` are certified
-    genuine (kept however small)."""
+def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray) -> Factor:
+    """Multifrontal ``L D L^T`` of the permuted ``F``, its pivots decided by the rule."""
     colptr, rowidx, vals = lower
     nsn = sym.sn_fc.size
     X_all = np.zeros(sym.uoff[nsn])  # calloc: pages stay unmapped where never written
     Ainv_all = np.empty(sym.uoff[nsn])
     LhT_all = np.empty(sym.loff[nsn])
-    status, where, D, neg, uncertain, singular = _factorize(
+    status, where, D, neg, zeroed, singular = _factorize(
         sym.sn_fc,
         sym.sn_ns,
         sym.sn_rptr,
@@ -480,7 +526,7 @@ def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray, trusted: np.nd
         rowidx,
         vals,
         fdiag_new,
-        trusted,
+        _subtree_first(sym.sn_parent),
         sym.uoff,
         sym.loff,
         X_all,
@@ -491,7 +537,7 @@ def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray, trusted: np.nd
         raise RuntimeError(
             f"internal error: entry outside the symbolic pattern (supernode {where})"
         )
-    return Factor(D, X_all, Ainv_all, LhT_all, neg, uncertain, lower, singular)
+    return Factor(D, X_all, Ainv_all, LhT_all, neg, zeroed, lower, singular)
 
 
 def sweep_args(sym: Symbolic, fac: Factor) -> tuple:

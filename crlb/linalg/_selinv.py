@@ -28,10 +28,10 @@ wanted blocks, exactly (up to round-off), in four steps:
    dense blocks ``Z`` on ``J u R`` are kept, and only while the supernodes
    below need them (``dsymm`` and ``dgemm`` on the front).
 4. **Singular F.** The rule of :mod:`crlb.linalg._singular`: a pivot that
-   may be round-off (``0 < d_j <= 100 eps kappa_j F_jj``) is set to zero and
-   certified with ``v = L^{-T} e_j``: it stays zero when
-   ``d_j <= 1e3 eps |v|^T |F| |v|``; otherwise it is genuine, and the
-   factorization is repeated keeping it (rare). A zero pivot gets a zero
+   may be round-off (``0 < d_j <= 100 eps kappa_j F_jj``) is certified when
+   the elimination reaches it, with ``v = L^{-T} e_j`` (which depends only on
+   the pivots before ``j``, all decided by then): it is zero when
+   ``d_j <= 1e3 eps |v|^T |F| |v|``, else genuine and kept. A zero pivot gets a zero
    column of ``L`` and ``1 / d_j`` is replaced by ``0``; a pivot far below
    zero is zeroed too and then checked: only a certificate ``x^T F x < 0``
    (beyond round-off, for ``x = L^{-T} e_j``) makes ``F`` indefinite. Then ``G = L^{-T} D^+ L^{-1}``
@@ -93,9 +93,6 @@ __all__ = ["NULL_TOL", "certified_nullity", "inverse_diagonal_blocks"]
 #: Symmetry check: relative asymmetry allowed, to the largest ``|F_ij|``.
 _SYM_TOL = 1.0e-12
 
-#: Refactorizations at most, each with the pivots certified as round-off set to zero.
-_MAX_PASSES = 8
-
 
 def _certificate(sym: Symbolic, fac: Factor, j: int, first: np.ndarray) -> tuple[float, float]:
     """``(x^T F x, |x|^T |F| |x|)`` for ``x = L^{-T} e_j`` (permuted index ``j``)."""
@@ -105,40 +102,12 @@ def _certificate(sym: Symbolic, fac: Factor, j: int, first: np.ndarray) -> tuple
     return _quad_form(np.ascontiguousarray(V[:, 0]), base, *fac.lower)
 
 
-def _roundoff_pivots(sym: Symbolic, fac: Factor, candidates: np.ndarray) -> np.ndarray:
-    """The candidate pivots that are not above their round-off: ``d_j <= CERT eps |v|^T|F||v|``."""
-    first = _subtree_first(sym.sn_parent)
-    zero = np.zeros(candidates.size, dtype=bool)
-    for i, j in enumerate(candidates):
-        _, scale = _certificate(sym, fac, int(j), first)
-        zero[i] = fac.uncertain[j] <= CERT * EPS * scale
-    return zero
-
-
 def _certified_factor(sym: Symbolic, F: sp.csr_array, fdiag: np.ndarray) -> Factor:
-    """Factor and certify the uncertain pivots; refactor while some prove genuine.
-
-    An uncertain pivot is set to zero provisionally. When the certificate
-    says it is round-off, that stands (usually the only pass); when it says
-    the pivot is genuine, the pivot is trusted and the matrix is factored
-    again (which may make later pivots uncertain in turn).
-    """
-    lower = permuted_lower(sym, F)
-    fdiag_new = fdiag[sym.dof_order]
-    trusted = np.zeros(sym.n, dtype=bool)
-    zero = np.zeros(sym.n, dtype=bool)  # certified round-off
-    for _ in range(_MAX_PASSES):
-        fac = factorize(sym, lower, fdiag_new, trusted)
-        _verify_negative_pivots(sym, fac, fdiag)
-        cand = np.flatnonzero((fac.uncertain > 0) & ~zero)
-        if cand.size == 0:
-            return fac
-        roundoff = _roundoff_pivots(sym, fac, cand)
-        zero[cand[roundoff]] = True
-        if roundoff.all():
-            return fac
-        trusted[cand[~roundoff]] = True
-    return factorize(sym, lower, fdiag_new, trusted | ~zero)  # pragma: no cover - never seen
+    """Factor ``F`` by the rule (each uncertain pivot certified when it is met), and check
+    that no negative pivot proves ``F`` indefinite."""
+    fac = factorize(sym, permuted_lower(sym, F), fdiag[sym.dof_order])
+    _verify_negative_pivots(sym, fac, fdiag)
+    return fac
 
 
 def _verify_negative_pivots(sym: Symbolic, fac: Factor, fdiag: np.ndarray, most: int = 16):
