@@ -30,6 +30,7 @@ from crlb.linalg import (
     nested_dissection,
     postorder,
 )
+from crlb.linalg._selinv import _inverse_diagonal_blocks
 
 REL = 1e-9  # relative agreement of blocks (see module docstring)
 KAPPA_MAX = 1e5  # largest condition number for which REL is justified
@@ -344,6 +345,22 @@ def test_random_networks_with_weak_agents():
     assert found > 0  # the test must exercise singular matrices
 
 
+def test_3d_network_with_large_singular_fronts():
+    """3-D, N = 600, mean degree 11 (seed 11: kappa 4e4 on the range of F): fronts with
+    more pivots than one panel of the blocked elimination, some of them holding zero
+    pivots that the certificate decided (positive round-off), against the reference."""
+    from crlb.linalg._kernels import _NB
+    from crlb.linalg._selinv import _certified_factor, _check_matrix
+
+    F, blocks, _ = random_geometric_fisher(600, 3, degree=11.0, rng=11)
+    ident = check_against_dense(F, blocks)
+    assert (~ident).sum() > 0
+    _, _, sym = _inverse_diagonal_blocks(F, blocks, method="sparse")
+    fac = _certified_factor(sym, *_check_matrix(F))
+    assert (sym.sn_ns[fac.singular] > _NB).any()  # a singular front beyond one panel
+    assert (fac.zeroed > 0).sum() > 0  # zero pivots certified as round-off
+
+
 def test_nearly_floppy_network_roundoff_pivots():
     """Regression (N = 4000, mean degree 10, seed 12345): a leading block of the
     elimination has condition ~2e8 (F itself ~1.2e6 on its range), so an exact
@@ -511,6 +528,20 @@ def test_nested_dissection_fill_regression():
     assert nat / nd > 11.5, (nat, nd)
     assert rcm / nd > 1.9, (rcm, nd)
     assert nd < 24 * 2000, nd
+
+
+def test_nested_dissection_fill_regression_3d():
+    """Fill on a random geometric graph in 3-D (3000 agents, mean degree 11): observed
+    nnz(L) = 147085 with nested dissection (the distance-difference cut on), 450003
+    (3.1x) with reverse Cuthill-McKee, 1955678 (13.3x) with the natural order. The
+    bounds leave a margin of about 25%."""
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    G = _graph(*random_geometric_fisher(3000, 3, degree=11.0, rng=3)[:2])
+    nd = cholesky_nnz(G.indptr, G.indices, nested_dissection(G.indptr, G.indices))
+    rcm = cholesky_nnz(G.indptr, G.indices, reverse_cuthill_mckee(G, symmetric_mode=True))
+    assert rcm / nd > 2.4, (rcm, nd)
+    assert nd < 62 * 3000, nd
 
 
 @pytest.mark.parametrize("seed", range(5))
