@@ -244,7 +244,6 @@ def _peripheral_levels(nlev, size, indptr, indices, level, queue):
     vertex of minimum degree in the last level while the eccentricity grows;
     the level structure of the last root is left in ``level`` / ``queue``.
     """
-    root = queue[0]
     for _it in range(2):
         cand = -1
         bestdeg = 1 << 60
@@ -256,15 +255,16 @@ def _peripheral_levels(nlev, size, indptr, indices, level, queue):
                 bestdeg = dg
                 cand = v
             q -= 1
+        kept_level = level.copy()  # copying is cheaper than searching again
+        kept_queue = queue.copy()
         level[:] = -1
         _, nl = _bfs(cand, indptr, indices, level, queue)
         if nl > nlev:
             nlev = nl
-            root = cand
             continue
         if nl < nlev:  # keep the deeper structure of the previous root
-            level[:] = -1
-            _, nlev = _bfs(root, indptr, indices, level, queue)
+            level[:] = kept_level
+            queue[:] = kept_queue
         break
     return nlev
 

@@ -16,7 +16,7 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
-from ._ordering import column_counts, elimination_tree, nested_dissection, postorder
+from ._ordering import _subgraph, column_counts, elimination_tree, nested_dissection, postorder
 
 
 # --------------------------------------------------------------------------- #
@@ -311,14 +311,20 @@ def _order(F: sp.csr_array, blocks: np.ndarray, method: str):
 
 
 def _structure(n, bid, nblk, size, members, mptr, order, gptr, gind, method, relax, times, cpu):
-    """Elimination tree, supernodes and their rows, expanded to the dofs."""
-    parent = elimination_tree(gptr, gind, order)
-    post = postorder(parent)
+    """Elimination tree, supernodes and their rows, expanded to the dofs.
+
+    The block graph is renumbered in elimination order first (twice: by the
+    ordering, then by the postorder of its tree), so that the tree, the column
+    counts and the supernode rows are computed on a graph whose neighbours lie
+    close in memory (several times faster than in the user's numbering).
+    """
+    ident = np.arange(nblk)
+    gptr, gind = _subgraph(gptr, gind, order)
+    post = postorder(elimination_tree(gptr, gind, ident))
     order = order[post]
-    inv = np.empty(nblk, dtype=np.int64)
-    inv[order] = np.arange(nblk)
-    parent = elimination_tree(gptr, gind, order)
-    count = column_counts(gptr, gind, order, parent)
+    gptr, gind = _subgraph(gptr, gind, post)
+    parent = elimination_tree(gptr, gind, ident)
+    count = column_counts(gptr, gind, ident, parent)
     if method == "dense":
         # one supernode holding everything: a dense LDL^T of the whole matrix
         sn_start = np.array([0, nblk], dtype=np.int64)
@@ -328,7 +334,7 @@ def _structure(n, bid, nblk, size, members, mptr, order, gptr, gind, method, rel
     else:
         sn_start = _supernodes(parent, count, relax[0], relax[1])
     sn_parent, nchild, ch_ptr, ch_idx, rptr, rows, ok = _supernode_structure(
-        sn_start, parent, count, gptr, gind, order, inv
+        sn_start, parent, count, gptr, gind, ident, ident
     )
     if not ok:  # pragma: no cover - would be a bug in the symbolic analysis
         raise RuntimeError("internal error: supernode structure does not match column counts")
