@@ -22,9 +22,21 @@ log time against log T (1 = linear, from the best of repeated runs) and the
 peak resident memory of a fresh process for T = 1e4. Wall times on a shared
 machine grow with its load (printed); CPU times are less sensitive.
 
+Part 3 (``--scale``, separate): the mobile bound at scale, N = 1000 agents
+(n = 2000 unknowns per step) for T steps (default 100; ``--scale-steps``):
+agents uniform in a square with 5% fixed anchors, each agent moving by a
+random walk of 0.01 of the link radius per step, range links (sigma 1) within
+the radius of mean degree 10 (``scipy.spatial.cKDTree`` per step), INS links
+of information q = 100. The per-step blocks are sparse (about 11 nonzero
+2 x 2 blocks per agent row), but ``Y_t`` and ``J_t`` are dense after one
+step, so the time is that of 4-5 dense ``n x n`` LAPACK calls per step; the
+script prints the time per phase, the LAPACK flops and the rate against
+DGEMM on the same machine.
+
 Run ``python benchmarks/bench_mobile.py`` (5-15 minutes on 2 shared cores,
-mostly the dense baseline), ``--quick`` (about 10 s) or ``--no-dense`` (part 2
-only, about 30 s).
+mostly the dense baseline), ``--quick`` (about 10 s), ``--no-dense`` (part 2
+only, about 30 s) or ``--scale`` (part 3 only; T = 100 takes minutes and
+about 7 GB: ``--scale-steps 10`` for a look).
 """
 
 from __future__ import annotations
@@ -204,14 +216,103 @@ def _child(T: int) -> None:
     )
 
 
+def swarm_blocks(n_agents: int, n_steps: int, *, degree: float = 10.0, rng=None):
+    """Dense per-step range Fisher blocks (T, 2N, 2N) of a random swarm, 5% anchors.
+
+    Built step by step from a KD-tree of the current positions (the stack is
+    the only large array: 8 (2N)^2 T bytes).
+    """
+    from scipy.spatial import cKDTree
+
+    gen = np.random.default_rng(rng)
+    N = n_agents
+    n_anchors = max(N // 20, 3)
+    n = N + n_anchors
+    radius = math.sqrt(degree / (math.pi * n))
+    agents = gen.uniform(0.0, 1.0, size=(N, 2))
+    anchors = gen.uniform(0.0, 1.0, size=(n_anchors, 2))
+    G = np.zeros((n_steps, 2 * N, 2 * N))
+    for t in range(n_steps):
+        pos = np.vstack([agents, anchors])
+        pairs = cKDTree(pos).query_pairs(radius, output_type="ndarray")
+        k, m = pairs[:, 0], pairs[:, 1]  # k < m, anchors last: k is an agent
+        keep = k < N
+        k, m = k[keep], m[keep]
+        u = pos[k] - pos[m]
+        u /= np.linalg.norm(u, axis=1)[:, None]
+        J = u[:, :, None] * u[:, None, :]  # (L, 2, 2), sigma = 1
+        Gt = G[t].reshape(2, N, 2, N)
+        both = m < N
+        km, mm = k[both], m[both]
+        for a in range(2):
+            for b in range(2):
+                np.add.at(Gt[a, :, b], (k, k), J[:, a, b])
+                np.add.at(Gt[a, :, b], (mm, mm), J[both, a, b])
+                np.add.at(Gt[a, :, b], (km, mm), -J[both, a, b])
+                np.add.at(Gt[a, :, b], (mm, km), -J[both, a, b])
+        agents = np.clip(agents + gen.normal(0.0, 0.01 * radius, size=agents.shape), 0.0, 1.0)
+    return G, 100.0
+
+
+def _part3(n_agents: int, n_steps: int) -> None:
+    from crlb.linalg._kernels import _BLAS_API
+
+    if _BLAS_API is not None:
+        _BLAS_API[1](1)
+    n = 2 * n_agents
+    print(f"\nPart 3: mobile bound at scale, N = {n_agents} agents (n = {n}), T = {n_steps}")
+    c0, t0 = time.process_time(), time.perf_counter()
+    G, q = swarm_blocks(n_agents, n_steps, rng=3)
+    print(f"blocks: {time.perf_counter() - t0:.1f} s wall, {time.process_time() - c0:.1f} s CPU")
+    c0, t0 = time.process_time(), time.perf_counter()
+    b = block_tridiagonal_bounds(G, q)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    # LAPACK flops per step: check (potrf n^3/3), two links (potrf n^3/3 + potrs 2 n^3),
+    # two marginals (potrf n^3/3 + trtri n^3/3)
+    flops = n_steps * n**3 * (1 / 3 + 2 * (7 / 3) + 2 * (2 / 3))
+    rate = dgemm_rate(n)
+    print(
+        f"both bounds: {wall:.1f} s wall, {cpu:.1f} s CPU ({cpu / n_steps:.2f} s per step); "
+        f"{flops / 1e12:.2f} TFlop of LAPACK: {flops / cpu / 1e9:.1f} GFLOP/s against DGEMM "
+        f"{rate:.1f} GFLOP/s (n = {n}, 1 thread)"
+    )
+    print(
+        f"peak RSS {_peak_bytes() / 2**30:.2f} GiB; localizable (full, last step): "
+        f"{int(b.full_localizable[-1].sum())} of {n_agents}; load {os.getloadavg()[0]:.1f}"
+    )
+    print(
+        f"at the same rate T = 100 would take {cpu / n_steps * 100:.0f} s CPU; "
+        f"the flop floor of the exact recursions at DGEMM speed: "
+        f"{flops / n_steps * 100 / rate / 1e9:.0f} s"
+    )
+
+
+def dgemm_rate(n: int) -> float:
+    """Best-of-3 GFLOP/s (CPU time) of an n x n DGEMM through scipy's BLAS (the recursions')."""
+    from scipy.linalg import blas
+
+    A = np.random.default_rng(0).random((n, n))
+    best = math.inf
+    for _ in range(3):
+        t0 = time.process_time()
+        blas.dgemm(1.0, A, A)
+        best = min(best, time.process_time() - t0)
+    return 2.0 * n**3 / best / 1e9
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true", help="small sizes (about 15 s)")
     p.add_argument("--no-dense", action="store_true", help="part 2 only (skip the dense baseline)")
+    p.add_argument("--scale", action="store_true", help="part 3 only: N = 1000 agents")
+    p.add_argument("--scale-steps", type=int, default=100, help="T of part 3 (default 100)")
     p.add_argument("--child", type=int, help=argparse.SUPPRESS)
     a = p.parse_args(argv)
     if a.child:
         _child(a.child)
+        return
+    if a.scale:
+        _part3(1000, a.scale_steps)
         return
     dense_T = (10, 20) if a.quick else (25, 50, 100)
     big_T = (200, 2000) if a.quick else (1000, 10000)
