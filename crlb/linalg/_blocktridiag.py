@@ -384,7 +384,8 @@ def marginal_covariances(
     Notes
     -----
     The stack is factored by one batched ``np.linalg.cholesky`` per chunk of
-    steps (by LAPACK's ``dpotrf`` block by block from ``n = 256`` on). A step whose factor has no pivot that the rule could call zero
+    steps (by LAPACK's ``dpotrf`` block by block from ``n = 256`` on). A step
+    whose factor has no pivot that the rule could call zero
     (:func:`crlb.linalg.uncertain_pivots`, on the pivots of the unit-diagonal
     matrix ``L_ii^2 / A_ii``) takes its covariance from ``L^{-T} L^{-1}``;
     the others go through :func:`crlb.linalg.dense_inverse_blocks`, which
