@@ -39,7 +39,7 @@ def run_g(args: argparse.Namespace) -> None:
     g, dg = los_nlos_information(np.asarray(args.alpha, dtype=float), los, nlos, derivative=True)
     rows = []
     for a, gi, di in zip(args.alpha, g.tolist(), dg.tolist()):
-        approx = args.sigma**2 / a if a > 0 else float("inf")
+        approx = args.sigma * args.sigma / a if a > 0 else float("inf")  # inf past 1.8e308
         row = {"alpha": a, "g": gi, "inv_g": 1.0 / gi, "sigma2_over_alpha": approx}
         if args.derivative:
             row["dg_dalpha"] = di
@@ -143,8 +143,11 @@ def add_derive(p: argparse.ArgumentParser) -> None:
 def run_derive(args: argparse.Namespace) -> None:
     from pathlib import Path
 
+    from crlb._lib.outputs import output_directory
     from crlb.symbolic import derive
 
+    if args.out:
+        output_directory(args.out, param="--out")
     d = derive(args.theorem)
     print(d.latex() if args.latex else d.text(use_unicode=not args.ascii))
     if args.out:

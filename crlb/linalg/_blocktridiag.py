@@ -73,7 +73,9 @@ from scipy.linalg import lapack
 from crlb.errors import InvalidParameterError
 
 from ._singular import (
+    CERT,
     DEFAULT_RTOL,
+    EPS,
     check_rtol,
     dense_inverse_blocks,
     identifiable,
@@ -108,6 +110,21 @@ def _chunk(n: int) -> int:
 _LARGE = 256
 
 
+def _real_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """``value`` as a float array of real numbers: no strings, bools or complex numbers."""
+    try:
+        A = np.asarray(value)
+        if A.dtype.kind == "O":
+            A = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        A = np.asarray("")  # refused just below
+    if A.dtype.kind not in "iuf":
+        raise InvalidParameterError(
+            f"{name} must be real numbers [1/m^2], got {value!r:.80}", param=name
+        )
+    return A.astype(float)
+
+
 def as_information_blocks(blocks: ArrayLike, name: str = "blocks") -> NDArray[np.float64]:
     """``blocks`` as a float array of shape (T, n, n) with finite entries.
 
@@ -133,7 +150,7 @@ def as_information_blocks(blocks: ArrayLike, name: str = "blocks") -> NDArray[np
     >>> as_information_blocks([[[1.0]]]).shape
     (1, 1, 1)
     """
-    G = np.asarray(blocks, dtype=float)
+    G = _real_array(name, blocks)
     if G.ndim != 3 or G.shape[1] != G.shape[2] or G.shape[0] < 1 or G.shape[1] < 1:
         raise InvalidParameterError(
             f"{name} must have shape (T, n, n) with T, n >= 1, got {np.shape(blocks)}"
@@ -170,7 +187,7 @@ def as_coupling(coupling: ArrayLike, T: int, n: int) -> NDArray[np.float64]:
     >>> as_coupling(2.0, 3, 1)
     array([2., 2.])
     """
-    Q = np.asarray(coupling, dtype=float)
+    Q = _real_array("coupling", coupling)
     if Q.ndim == 0:
         Q = np.full(T - 1, float(Q))
     if Q.shape == (T - 1,):
@@ -209,11 +226,21 @@ def _through_link(M: NDArray[np.float64], Q, step: int) -> NDArray[np.float64]:
 
     ``Q`` is a scalar (``Q I``) or an ``n x n`` block. Only the Cholesky
     factor of ``M + Q`` (positive definite) is computed; how it is applied
-    depends on the size (:func:`_solve_small`, :func:`_solve_large`).
+    depends on the size (:func:`_solve_small`, :func:`_solve_large`). Its
+    error is about ``eps max|M|``, which a scalar ``Q`` far below ``max|M|``
+    (an INS a million times weaker than the ranging) does not dominate: the
+    round-off of a singular ``M`` would pass through the link as information,
+    or break the factorization. There (``Q < WEAK_LINK max M_ii``) the
+    eigenvalues ``lambda`` of ``M`` give it, ``Q lambda / (lambda + Q)``, with
+    an error relative to ``Q``, and those at round-off level (``<= CERT eps
+    lambda_max``, as the rule of :mod:`crlb.linalg` reads pivots) taken as the
+    zeros they stand for.
     """
     scalar = np.ndim(Q) == 0
     if scalar and Q == 0.0:
         return np.zeros_like(M)
+    if scalar and Q < WEAK_LINK * float(np.max(np.diag(M), initial=0.0)):
+        return _through_scalar_link(M, float(Q), step)
     if scalar:
         C = M.copy()
         C.flat[:: M.shape[0] + 1] += Q
@@ -223,6 +250,8 @@ def _through_link(M: NDArray[np.float64], Q, step: int) -> NDArray[np.float64]:
     if info == 0:
         solve = _solve_large if M.shape[0] >= _LARGE else _solve_small
         X, info = solve(c, M)  # (M + Q)^{-1} M
+    if info != 0 and scalar:
+        return _through_scalar_link(M, float(Q), step)
     if info != 0:
         raise InvalidParameterError(
             f"the information at step t = {step} is not positive semidefinite "
@@ -249,6 +278,41 @@ def _solve_large(c: NDArray[np.float64], M: NDArray[np.float64]):
     in scipy's LAPACK (whose thread count the caller controls).
     """
     return lapack.dpotrs(c, M, lower=1)
+
+
+#: Below ``WEAK_LINK max M_ii`` a scalar link goes through the eigenvalues of ``M``.
+WEAK_LINK = 1e-6
+
+
+def _through_scalar_link(M: NDArray[np.float64], q: float, step: int) -> NDArray[np.float64]:
+    """``q (M + q I)^{-1} M`` by the eigenvalues of ``M`` (see :func:`_through_link`)."""
+    P = np.zeros_like(M)
+    diag = np.diag(M)
+    if np.any(diag < 0):
+        k = int(np.argmin(diag))
+        raise InvalidParameterError(
+            f"the information at step t = {step} is not positive semidefinite "
+            f"(diagonal entry {k} is {diag[k]:.3g})"
+        )
+    seen = np.flatnonzero(diag > 0)  # a zero row stays exactly zero (no information)
+    if seen.size == 0:
+        return P
+    S = M[np.ix_(seen, seen)]
+    lam, V = np.linalg.eigh(0.5 * (S + S.T))
+    if lam[0] < -1e-10 * float(np.max(np.diag(S))):  # the test of check_psd_blocks
+        raise InvalidParameterError(
+            f"the information at step t = {step} is not positive semidefinite "
+            f"(eigenvalue {lam[0]:.3g})"
+        )
+    lam = np.where(lam > CERT * EPS * lam[-1], lam, 0.0)  # round-off of a zero: no information
+    with np.errstate(under="ignore"):
+        Ps = (V * (q * lam / (lam + q))) @ V.T
+    Ps = 0.5 * (Ps + Ps.T)
+    empty = np.diag(Ps) <= 0  # underflowed to 0: its row must be 0 too (PSD)
+    Ps[empty, :] = 0.0
+    Ps[:, empty] = 0.0
+    P[np.ix_(seen, seen)] = Ps
+    return P
 
 
 def _link(Q: NDArray[np.float64], i: int):
