@@ -34,7 +34,11 @@ Prints, for N = 1e4, 1e5, 3e5, 1e6 (2-D) and 1e4, 1e5 (3-D) (``--quick``:
   run on ``F + 1e-8 mean(diag F) I`` for the comparison (crlb's timings
   above are on F itself, with its non-localizable agents).
 
-Run: ``python benchmarks/bench_scale.py [--quick] [--blas-threads K]``.
+Run: ``python benchmarks/bench_scale.py [--quick] [--blas-threads K]``. On a
+shared machine, ``--rows FILE`` appends each size's measurements to a JSON-lines
+file as it finishes, ``--only 2:1000000,3:100000`` runs chosen sizes, and
+``--report FILE`` prints the tables from such a file, keeping for each size the
+run of least CPU time in the bounds (best-of).
 """
 
 from __future__ import annotations
@@ -290,7 +294,10 @@ def run_one(N: int, dim: int, with_baseline: bool, blas_threads: int) -> dict:
 # driver
 # --------------------------------------------------------------------------- #
 def dgemm_rate(n: int = 2000) -> dict:
-    """GFLOP/s of a square DGEMM through numba's ``np.dot`` (scipy's OpenBLAS), 1 and 2 threads."""
+    """GFLOP/s of a square DGEMM through numba's ``np.dot`` (scipy's OpenBLAS), 1 and 2 threads.
+
+    One thread is timed in CPU time (what the phases are compared in), two in wall-clock time.
+    """
     from numba import njit
 
     from crlb.linalg._kernels import _BLAS_API
@@ -309,11 +316,13 @@ def dgemm_rate(n: int = 2000) -> dict:
     for threads in (1, 2):
         if _BLAS_API is not None:
             _BLAS_API[1](threads)
+        # 1 thread: CPU time, comparable with the phases' CPU rates on a loaded machine
+        clock = time.process_time if threads == 1 else time.perf_counter
         best = np.inf
         for _ in range(3):
-            t = time.perf_counter()
+            t = clock()
             mm(A, B, 2)
-            best = min(best, (time.perf_counter() - t) / 2)
+            best = min(best, (clock() - t) / 2)
         rates[threads] = 2.0 * n**3 / best / 1e9
     return rates
 
@@ -351,6 +360,9 @@ def main(argv=None) -> None:
     ap.add_argument("--quick", action="store_true", help="small sizes only")
     ap.add_argument("--blas-threads", type=int, default=1, help="BLAS threads (default 1)")
     ap.add_argument("--no-baseline", action="store_true", help="skip the splu baseline")
+    ap.add_argument("--rows", help="append each size's row to this JSON-lines file")
+    ap.add_argument("--only", help="sizes to run, as dim:N pairs separated by commas")
+    ap.add_argument("--report", help="print the tables from a JSON-lines file (best of runs)")
     ap.add_argument("--one", nargs=2, type=int, help=argparse.SUPPRESS)  # worker: N dim
     ap.add_argument("--baseline", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -359,15 +371,30 @@ def main(argv=None) -> None:
         print(json.dumps(run_one(N, dim, args.baseline, args.blas_threads)))
         return
 
-    sizes = [(N, 2) for N in (QUICK_2D if args.quick else SIZES_2D)]
-    sizes += [(N, 3) for N in (QUICK_3D if args.quick else SIZES_3D)]
+    if args.report:
+        rows = [json.loads(line) for line in Path(args.report).read_text().splitlines() if line]
+        best: dict = {}
+        for r in rows:
+            key = (r["dim"], r["N"])
+            if key not in best or r["bounds_cpu"] < best[key]["bounds_cpu"]:
+                best[key] = r
+        runs = {k: sum((r["dim"], r["N"]) == k for r in rows) for k in best}
+        counts = ", ".join(f"{d}-D {N}: {c}" for (d, N), c in runs.items())
+        print(f"best of runs per size: {counts}")
+        print_tables(sorted(best.values(), key=lambda r: (r["dim"], r["N"])), dgemm_rate())
+        return
+    if args.only:
+        sizes = [(int(p.split(":")[1]), int(p.split(":")[0])) for p in args.only.split(",")]
+    else:
+        sizes = [(N, 2) for N in (QUICK_2D if args.quick else SIZES_2D)]
+        sizes += [(N, 3) for N in (QUICK_3D if args.quick else SIZES_3D)]
     print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     worst = check_against_graph_path()
     print(f"F from arrays = F from random_network (N = 300, 2-D and 3-D): max diff {worst:.1e}")
     rates = dgemm_rate()
     print(
-        f"DGEMM (n = 2000, numba np.dot, scipy's OpenBLAS): {rates[1]:.1f} GFLOP/s on 1 thread, "
-        f"{rates[2]:.1f} on 2"
+        f"DGEMM (n = 2000, numba np.dot, scipy's OpenBLAS): {rates[1]:.1f} GFLOP/s on 1 thread "
+        f"(CPU time), {rates[2]:.1f} on 2 (wall)"
     )
     rows = []
     for N, dim in sizes:
@@ -380,7 +407,15 @@ def main(argv=None) -> None:
             print(r.stderr)
             raise SystemExit(f"worker for N = {N}, {dim}-D failed")
         rows.append(json.loads(r.stdout.strip().splitlines()[-1]))
+        if args.rows:
+            with open(args.rows, "a") as f:
+                f.write(json.dumps(rows[-1]) + "\n")
         print(f"  done: {dim}-D N = {N} ({rows[-1]['bounds_wall']:.1f} s bounds)", flush=True)
+    print_tables(rows, rates)
+
+
+def print_tables(rows: list[dict], rates: dict) -> None:
+    """The tables of times, structure and arithmetic, exponents and the baseline."""
     for clock in ("wall", "cpu"):
         report(rows, rates, clock)
 
