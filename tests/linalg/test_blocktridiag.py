@@ -116,3 +116,43 @@ def test_chunk_budget():
     assert bt._chunk(64) == 256  # 256 blocks of 64 x 64 doubles = 8 MB
     assert bt._chunk(1024) == 1
     assert bt._chunk(5000) == 1  # never zero
+
+
+def test_scale_benchmark_blocks_are_real_fisher_matrices():
+    """bench_mobile's swarm blocks (part 3) equal crlb.fisher_matrix of the same scenes."""
+    import importlib.util
+    import math
+    from pathlib import Path
+
+    import networkx as nx
+
+    from crlb import Gaussian, fisher_matrix
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_mobile.py"
+    spec = importlib.util.spec_from_file_location("bench_mobile", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    N, T = 40, 3
+    G, q = bench.swarm_blocks(N, T, rng=5)
+    assert q == 100.0
+    gen = np.random.default_rng(5)  # the benchmark's draws, in its order
+    n_anchors = max(N // 20, 3)
+    radius = math.sqrt(10.0 / (math.pi * (N + n_anchors)))
+    agents = gen.uniform(0.0, 1.0, size=(N, 2))
+    anchors = gen.uniform(0.0, 1.0, size=(n_anchors, 2))
+    for t in range(T):
+        net = nx.Graph()
+        for k in range(N):
+            net.add_node(k, pos=tuple(agents[k]))
+        for j in range(n_anchors):
+            net.add_node(f"A{j}", pos=tuple(anchors[j]), anchor=True)
+        pos = {v: np.array(d["pos"]) for v, d in net.nodes(data=True)}
+        nodes = list(net.nodes)
+        for i, a in enumerate(nodes):
+            for b in nodes[i + 1 :]:
+                both_anchors = isinstance(a, str) and isinstance(b, str)
+                if not both_anchors and np.linalg.norm(pos[a] - pos[b]) <= radius:
+                    net.add_edge(a, b)
+        F = fisher_matrix(net, Gaussian(1.0))
+        np.testing.assert_allclose(G[t], F, rtol=1e-12, atol=1e-14)
+        agents = np.clip(agents + gen.normal(0.0, 0.01 * radius, size=agents.shape), 0.0, 1.0)
