@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING
 
 from crlb._lib.lazy import lazy_attributes
 
+from ._coverage import anchor_coverage, anchor_law_allowance, coverage_moments
+from ._fields import Field
 from ._laws import (
     AgentLaw,
     LawNotApplicableError,
@@ -27,9 +29,17 @@ from ._laws import (
     rho_torus,
     schur_complement,
 )
+from ._pencil import (
+    LawSpectrum,
+    block_diagonal_increment,
+    bounded_agent_law,
+    bounded_anchor_law,
+    law_spectrum,
+)
 
 if TYPE_CHECKING:
     from ._deployments import add_blocks, geometry_matrices, link_blocks, uniform_deployments
+    from ._increment import agent_increment
     from ._study import LAW_TASK_VERSION, agent_law_task, anchor_law_task, law_study
     from ._traces import positions_traces, trace_inverse
     from ._trials import (
@@ -46,9 +56,12 @@ __all__ = [
     "AgentLaw",
     "AgentTrials",
     "AnchorTrials",
+    "Field",
     "LawNotApplicableError",
+    "LawSpectrum",
     "TrialSummary",
     "add_blocks",
+    "agent_increment",
     "agent_law",
     "agent_law_corollary",
     "agent_law_correction",
@@ -56,11 +69,18 @@ __all__ = [
     "agent_law_task",
     "agent_law_trace",
     "agent_trials",
+    "anchor_coverage",
     "anchor_law",
+    "anchor_law_allowance",
     "anchor_law_task",
     "anchor_trials",
+    "block_diagonal_increment",
+    "bounded_agent_law",
+    "bounded_anchor_law",
+    "coverage_moments",
     "geometry_matrices",
     "is_information_matrix",
+    "law_spectrum",
     "law_study",
     "link_blocks",
     "new_agent_gain",
@@ -77,11 +97,16 @@ __all__ = [
 _MODULES = {
     "._deployments": ("add_blocks", "geometry_matrices", "link_blocks", "uniform_deployments"),
     "._traces": ("positions_traces", "trace_inverse"),
+    "._increment": ("agent_increment",),
     "._trials": (
         "AgentTrials",
         "AnchorTrials",
         "TrialSummary",
         "agent_trials",
+        "block_diagonal_increment",
+        "bounded_agent_law",
+        "bounded_anchor_law",
+        "coverage_moments",
         "anchor_trials",
         "new_agent_gain",
     ),

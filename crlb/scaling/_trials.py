@@ -197,13 +197,13 @@ def new_agent_gain(
     return out[:, 0] if levels is None else out
 
 
-def _gain_segment(P, Q, Z, R, L, rtol) -> NDArray[np.float64]:
+def _gain_segment(P, Q, Z, R, L, rtol, weights=None) -> NDArray[np.float64]:
+    """``sum_j C_j`` over the new agents Z (B, J, 2), or ``sum_j weights_j C_j`` (B, J)."""
     B, N, _ = P.shape
     e, _ = _unit_links(min_image(Z[:, :, None, :] - P[:, None, :, :], L), R, "new agent and agent")
     ex, ey = e[..., 0], e[..., 1]  # (B, J, N)
     xx, xy, yy = ex * ex, ex * ey, ey * ey
     a, b, c = xx.sum(-1), xy.sum(-1), yy.sum(-1)  # S_j = [[a, b], [b, c]], (B, J)
-    D = np.stack([np.stack([xx.sum(1), xy.sum(1)], -1), np.stack([xy.sum(1), yy.sum(1)], -1)], -2)
     if Q is not None and Q.shape[1]:
         f, _ = _unit_links(
             min_image(Z[:, :, None, :] - Q[:, None, :, :], L), R, "new agent and anchor"
@@ -213,6 +213,10 @@ def _gain_segment(P, Q, Z, R, L, rtol) -> NDArray[np.float64]:
         c = c + np.einsum("bja,bja->bj", f[..., 1], f[..., 1])
     # B_j^T (2 x 2N): row 0 is -(c_k^2, c_k s_k), row 1 is -(c_k s_k, s_k^2); X_j = L_j^-1 B_j^T
     X = _whiten(a, b, c, xx, xy, yy, rtol)  # (B, J, 2, 2N)
+    if weights is not None:  # C_j = D_j - X_j^T X_j: D_j scales by w_j, X_j by sqrt(w_j)
+        X *= np.sqrt(weights)[..., None, None]
+        xx, xy, yy = (v * weights[..., None] for v in (xx, xy, yy))
+    D = np.stack([np.stack([xx.sum(1), xy.sum(1)], -1), np.stack([xy.sum(1), yy.sum(1)], -1)], -2)
     X = X.reshape(B, -1, 2 * N)
     gain = -np.matmul(np.swapaxes(X, -1, -2), X)
     return add_blocks(gain, D, out=gain)
