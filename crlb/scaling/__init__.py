@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 from crlb._lib.lazy import lazy_attributes
 
-from ._coverage import anchor_coverage, anchor_law_allowance, coverage_moments
+from ._coverage import anchor_coverage, anchor_law_allowance, coverage_moments, rho_field
 from ._fields import Field
 from ._laws import (
     AgentLaw,
@@ -40,7 +40,14 @@ from ._pencil import (
 if TYPE_CHECKING:
     from ._deployments import add_blocks, geometry_matrices, link_blocks, uniform_deployments
     from ._increment import agent_increment
-    from ._study import LAW_TASK_VERSION, agent_law_task, anchor_law_task, law_study
+    from ._study import (
+        LAW_TASK_VERSION,
+        agent_law_task,
+        anchor_law_task,
+        bounded_agent_task,
+        bounded_anchor_task,
+        law_study,
+    )
     from ._traces import positions_traces, trace_inverse
     from ._trials import (
         AgentTrials,
@@ -76,7 +83,9 @@ __all__ = [
     "anchor_trials",
     "block_diagonal_increment",
     "bounded_agent_law",
+    "bounded_agent_task",
     "bounded_anchor_law",
+    "bounded_anchor_task",
     "coverage_moments",
     "geometry_matrices",
     "is_information_matrix",
@@ -86,6 +95,7 @@ __all__ = [
     "new_agent_gain",
     "positions_traces",
     "rho_disk",
+    "rho_field",
     "rho_square",
     "rho_torus",
     "schur_complement",
@@ -104,13 +114,22 @@ _MODULES = {
         "TrialSummary",
         "agent_trials",
         "block_diagonal_increment",
+        "bounded_agent_task",
+        "bounded_anchor_task",
         "bounded_agent_law",
         "bounded_anchor_law",
         "coverage_moments",
         "anchor_trials",
         "new_agent_gain",
     ),
-    "._study": ("LAW_TASK_VERSION", "agent_law_task", "anchor_law_task", "law_study"),
+    "._study": (
+        "LAW_TASK_VERSION",
+        "agent_law_task",
+        "anchor_law_task",
+        "bounded_agent_task",
+        "bounded_anchor_task",
+        "law_study",
+    ),
 }
 __getattr__, __dir__ = lazy_attributes(
     __name__, {name: mod for mod, names in _MODULES.items() for name in names}, globals()

@@ -54,8 +54,16 @@ from crlb._lib.validate import real
 from crlb.errors import InvalidParameterError
 
 from ._fields import Field
+from ._laws import rho_square, rho_torus
 
-__all__ = ["anchor_coverage", "anchor_law_allowance", "coverage_moments"]
+__all__ = [
+    "allowance_from_terms",
+    "anchor_coverage",
+    "anchor_law_allowance",
+    "coverage_moments",
+    "jensen_terms",
+    "rho_field",
+]
 
 
 def _radius(radius) -> float:
@@ -329,6 +337,31 @@ def anchor_law_allowance(
     >>> bool(np.isclose(a[0], 2 / m + 7 / m**2, rtol=1e-12))
     True
     """
+    q, tr = jensen_terms(agents, radius, field)
+    return allowance_from_terms(float(np.sum(q) / np.sum(tr)), n_new_anchors)
+
+
+def allowance_from_terms(J: float, n_new_anchors: ArrayLike) -> NDArray[np.float64]:
+    """``J / M~ + (7/4)(J / M~)^2`` (:func:`anchor_law_allowance`) for a pooled ``J``."""
+    M = np.asarray(n_new_anchors, dtype=float)
+    if np.any(~np.isfinite(M)) or np.any(M <= 0):
+        raise InvalidParameterError(
+            f"n_new_anchors must be > 0, got {n_new_anchors!r}", param="n_new_anchors"
+        )
+    x = J / M
+    return x + 1.75 * x * x
+
+
+def jensen_terms(
+    agents: ArrayLike, radius: float, field: Field
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Per agent ``Q_k`` and ``Tr(Phi_k^-1)`` of :func:`anchor_law_allowance`, each (..., N).
+
+    Raises
+    ------
+    InvalidParameterError
+        An agent without coverage (``Phi_k`` singular): its Jensen gap is unbounded.
+    """
     m = coverage_moments(agents, radius, field)
     Phi = anchor_coverage(agents, radius, field)
     det = Phi[..., 0, 0] * Phi[..., 1, 1] - Phi[..., 0, 1] ** 2
@@ -340,12 +373,84 @@ def anchor_law_allowance(
             param="agents",
         )
     P = np.linalg.inv(Phi)
-    Q = P @ P
-    J = float(np.sum(_quartic_mean(m, P, Q)) / np.sum(np.trace(P, axis1=-2, axis2=-1)))
-    M = np.asarray(n_new_anchors, dtype=float)
-    if np.any(~np.isfinite(M)) or np.any(M <= 0):
-        raise InvalidParameterError(
-            f"n_new_anchors must be > 0, got {n_new_anchors!r}", param="n_new_anchors"
-        )
-    x = J / M
-    return x + 1.75 * x * x
+    return _quartic_mean(m, P, P @ P), np.trace(P, axis1=-2, axis2=-1)
+
+
+# Degree-5 rule on the reference triangle (Dunavant's 7 points): barycentric points, weights.
+_A1, _B1 = 0.059715871789770, 0.470142064105115
+_A2, _B2 = 0.797426985353087, 0.101286507323456
+_BARY = np.array(
+    [
+        [1 / 3, 1 / 3, 1 / 3],
+        *([_A1, _B1, _B1], [_B1, _A1, _B1], [_B1, _B1, _A1]),
+        *([_A2, _B2, _B2], [_B2, _A2, _B2], [_B2, _B2, _A2]),
+    ]
+)
+_WEIGHTS = np.array([0.225] + [0.132394152788506] * 3 + [0.125939180544827] * 3)
+
+
+def _triangle_rule(triangles: NDArray[np.float64], n_sub: int):
+    """Points and weights of a composite rule: each triangle cut into ``n_sub^2`` similar ones."""
+    i, j = np.meshgrid(np.arange(n_sub), np.arange(n_sub), indexing="ij")
+    up = (i + j) < n_sub
+    dn = (i + j) < n_sub - 1
+    st = [
+        np.stack([i[up], j[up]], -1)[:, None, :] + np.array([[0, 0], [1, 0], [0, 1]]),
+        np.stack([i[dn], j[dn]], -1)[:, None, :] + np.array([[1, 0], [0, 1], [1, 1]]),
+    ]
+    sub = np.concatenate(st) / n_sub  # (n_sub^2, 3, 2) in (s, t)
+    local = np.einsum("qv,svc->sqc", _BARY, sub)  # (n_sub^2, 7, 2)
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    pts = (
+        a[:, None, None, :]
+        + local[None, ..., 0:1] * (b - a)[:, None, None, :]
+        + local[None, ..., 1:2] * (c - a)[:, None, None, :]
+    )
+    area = (
+        0.5
+        * np.abs((b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0])
+        / (n_sub * n_sub)
+    )
+    wts = area[:, None, None] * _WEIGHTS[None, None, :] * np.ones(local.shape[:2])[None]
+    return pts.reshape(-1, 2), wts.reshape(-1)
+
+
+def rho_field(radius: float, field: Field, *, n_sub: int = 24) -> float:
+    r"""Probability that two independent uniform points of the field are within R.
+
+    The ``rho`` of Theorem 2 with the boundary taken into account: the mean
+    over agents uniform in the field of ``|A ∩ B(u, R)| / |A|``. Closed
+    forms for the square (:func:`rho_square`) and the torus
+    (:func:`rho_torus`); for another polygon the exact coverage of
+    :func:`coverage_moments` integrated over u by a composite degree-5 rule
+    on a triangulation of the field (``n_sub^2`` sub-triangles each; the
+    integrand is continuously differentiable: about 1e-6 absolute at the default).
+
+    Parameters
+    ----------
+    radius : float
+        R [m] (``inf`` gives 1).
+    field : Field
+    n_sub : int
+        Subdivisions of each triangle's side (polygons only).
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> f = Field.polygon([(0, 0), (100, 0), (100, 100), (0, 100)])   # a square, as a polygon
+    >>> abs(rho_field(30.0, f) - rho_square(30.0, 100.0)) < 1e-6
+    True
+    """
+    R, f = _radius(radius), _field(field)
+    if f.kind == "square":
+        return rho_square(R, f.size)
+    if f.is_torus:
+        return rho_torus(R, f.size)
+    if math.isinf(R):
+        return 1.0
+    pts, wts = _triangle_rule(f.triangles(), n_sub)
+    m0 = coverage_moments(pts, R, f)[:, 0]
+    return float(np.clip(np.sum(wts * m0) / f.area, 0.0, 1.0))

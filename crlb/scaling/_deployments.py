@@ -215,9 +215,9 @@ def add_blocks(
 
 
 def uniform_deployments(
-    n_deployments: int, counts: tuple[int, ...], size: float, rng=None
+    n_deployments: int, counts: tuple[int, ...], size: float, rng=None, *, field=None
 ) -> tuple[NDArray[np.float64], ...]:
-    """Uniform positions in ``[0, size)^2``, one spawned generator per deployment.
+    """Uniform positions in ``[0, size)^2`` (or a field), one spawned generator per deployment.
 
     Parameters
     ----------
@@ -230,6 +230,10 @@ def uniform_deployments(
         Side of the square field (or torus) [m].
     rng : seed, SeedSequence or Generator
         Spawned into ``n_deployments`` children.
+    field : crlb.scaling.Field, optional
+        Draw uniformly in this field instead (``size`` is then ignored);
+        :meth:`Field.square` and :meth:`Field.torus` draw exactly as the square
+        ``[0, size)^2``.
 
     Returns
     -------
@@ -245,10 +249,13 @@ def uniform_deployments(
     True
     """
     B = integer("n_deployments", n_deployments, minimum=0)
-    sz = positive("size", size, unit="m")
+    sz = positive("size", size, unit="m") if field is None else None
     children = np.random.default_rng(rng).spawn(B)
     out = tuple(np.empty((B, integer("count", n, minimum=0), 2)) for n in counts)
     for b, gen in enumerate(children):  # a loop over generators only: chunk-invariant seeding
         for arr in out:
-            arr[b] = gen.uniform(0.0, sz, size=arr.shape[1:])
+            if field is None:
+                arr[b] = gen.uniform(0.0, sz, size=arr.shape[1:])
+            else:
+                arr[b] = field.sample(gen, arr.shape[1])
     return out

@@ -219,6 +219,21 @@ class Field:
             return f"{x1 - x0:g} x {y1 - y0:g} m rectangle"
         return f"{len(self.vertices)}-gon of {self.area:.4g} m^2 in {x1 - x0:g} x {y1 - y0:g} m"
 
+    def triangles(self) -> NDArray[np.float64]:
+        """A triangulation of the polygon (the torus: of its fundamental square), (n - 2, 3, 2).
+
+        Ear clipping of the counter-clockwise vertices; every triangle is
+        counter-clockwise and their areas add up to :attr:`area`.
+
+        Examples
+        --------
+        >>> f = Field.polygon([(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)])
+        >>> t = f.triangles()
+        >>> t.shape, float(np.sum(_cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])) / 2)
+        ((4, 3, 2), 3.0)
+        """
+        return _ear_clip(self.vertices)
+
     # ------------------------------------------------------------- operations
 
     def difference(self, a: ArrayLike, b: ArrayLike) -> NDArray[np.float64]:
@@ -342,3 +357,31 @@ def _require_simple(V: NDArray[np.float64]) -> None:
             f"the polygon is not simple: edges {int(i[k])} and {int(j[k])} meet",
             param="vertices",
         )
+
+
+def _ear_clip(V: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Triangles of a simple counter-clockwise polygon by ear clipping (O(n^3), small n)."""
+    idx = list(range(len(V)))
+    out = []
+    while len(idx) > 3:
+        n = len(idx)
+        for j in range(n):
+            i0, i1, i2 = idx[j - 1], idx[j], idx[(j + 1) % n]
+            a, b, c = V[i0], V[i1], V[i2]
+            if _cross(b - a, c - a) <= 0:  # reflex or flat corner: not an ear
+                continue
+            others = np.array([V[i] for i in idx if i not in (i0, i1, i2)])
+            if others.size and np.any(_in_triangle(others, a, b, c)):
+                continue
+            out.append([a, b, c])
+            del idx[j]
+            break
+        else:  # pragma: no cover - a simple polygon always has an ear
+            raise InvalidParameterError("the polygon could not be triangulated", param="vertices")
+    out.append([V[i] for i in idx])
+    return np.array(out, dtype=float)
+
+
+def _in_triangle(p, a, b, c) -> NDArray[np.bool_]:
+    """Points p (n, 2) inside or on the counter-clockwise triangle (a, b, c)."""
+    return (_cross(b - a, p - a) >= 0) & (_cross(c - b, p - b) >= 0) & (_cross(a - c, p - c) >= 0)

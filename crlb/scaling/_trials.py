@@ -73,6 +73,7 @@ from crlb._lib.validate import integer
 from crlb.errors import InvalidParameterError
 from crlb.linalg import DEFAULT_RTOL
 
+from ._coverage import allowance_from_terms, anchor_coverage, jensen_terms, rho_field
 from ._deployments import (
     _SLOTS,
     _positions,
@@ -83,7 +84,9 @@ from ._deployments import (
     geometry_matrices,
     uniform_deployments,
 )
-from ._laws import agent_law_corollary, agent_law_trace, rho_square, rho_torus
+from ._fields import Field
+from ._laws import agent_law_corollary, agent_law_trace
+from ._pencil import law_spectrum
 from ._traces import positions_traces, trace_inverse
 
 __all__ = [
@@ -339,14 +342,20 @@ class _Trials:
     def __post_init__(self) -> None:
         freeze_arrays(self)
 
-    def rho(self) -> float:
-        """The exact mean probability of a link: :func:`rho_torus` or :func:`rho_square`
-        at the field's radius and size (1 for full connectivity)."""
+    def field(self) -> Field:
+        """The deployment field (:class:`Field`)."""
         p = self.params
-        return (rho_torus if p["torus"] else rho_square)(p["radius"], p["size"])
+        spec = p.get("field", "torus" if p["torus"] else "square")
+        return Field.from_spec(spec, p["size"])
+
+    def rho(self) -> float:
+        """The exact mean probability of a link: :func:`rho_torus`, :func:`rho_square` or
+        :func:`rho_field` at the field's radius (1 for full connectivity)."""
+        return rho_field(self.params["radius"], self.field())
 
 
 class _Setup(NamedTuple):
+    field: Field
     levels: NDArray[np.intp]
     N: int
     M: int
@@ -369,7 +378,8 @@ def _setup(
     if N < 1:
         raise InvalidParameterError("n_agents must be >= 1")
     R = _radius(radius)
-    P, Q, X = uniform_deployments(n_deployments, (N, M, int(lv[-1])), size, rng)
+    f = _field_of(size, torus)
+    P, Q, X = uniform_deployments(n_deployments, (N, M, int(lv[-1])), f.size, rng, field=f)
     if base is not None:  # one fixed existing network; the new nodes are still random
         for name, arr, n in (("base agents", P, N), ("base anchors", Q, M)):
             fixed = np.asarray(base[0] if arr is P else base[1], dtype=float).reshape(-1, 2)
@@ -380,10 +390,23 @@ def _setup(
             arr[...] = fixed
     step = chunk or max(1, _SLOTS // max(1, N * (N + M + int(lv[-1]))))
     params = dict(
-        n_agents=N, n_anchors=M, radius=R, size=float(size), torus=bool(torus),
+        n_agents=N, n_anchors=M, radius=R, size=f.size, torus=f.is_torus,
         n_deployments=P.shape[0], fixed_base=base is not None,
     )  # fmt: skip
-    return _Setup(lv, N, M, R, float(size) if torus else None, P, Q, X, step, params)
+    if f.kind not in ("square", "torus"):
+        params["field"] = f.spec()[0]
+    return _Setup(f, lv, N, M, R, f.size if f.is_torus else None, P, Q, X, step, params)
+
+
+def _field_of(size, torus) -> Field:
+    """The deployment field of a driver: ``size`` a :class:`Field`, or the square/torus side."""
+    if isinstance(size, Field):
+        if torus:
+            raise InvalidParameterError(
+                "torus=True with a Field: pass Field.torus(L) as the field instead", param="torus"
+            )
+        return size
+    return Field.torus(size) if torus else Field.square(size)
 
 
 @dataclass(frozen=True, eq=False)
@@ -403,6 +426,12 @@ class AnchorTrials(_Trials):
     localizable : ndarray of bool, shape (B,)
     params : dict
         The driver's parameters.
+    bounded : ndarray, shape (B, K), or None
+        The bounded-field law :func:`bounded_anchor_law` on each deployment
+        (unit g) [m^2], when the driver ran with ``bounded=True``.
+    jensen : ndarray, shape (B, 2), or None
+        Per deployment, ``sum_k Q_k`` and ``sum_k Tr(Phi_k^-1)`` of
+        :func:`anchor_law_allowance` (with ``bounded=True``).
     """
 
     n_new_anchors: NDArray[np.intp]
@@ -410,6 +439,8 @@ class AnchorTrials(_Trials):
     eigenvalues: NDArray[np.float64]
     localizable: NDArray[np.bool_]
     params: dict = field(default_factory=dict)
+    bounded: NDArray[np.float64] | None = None
+    jensen: NDArray[np.float64] | None = None
 
     def law(self, rho: float, g: float = 1.0) -> NDArray[np.float64]:
         """Theorem 2 on each deployment, (B, K) [m^2]; NaN where skipped."""
@@ -417,10 +448,35 @@ class AnchorTrials(_Trials):
         shift = 0.5 * rho * self.n_new_anchors
         return np.sum(1.0 / (lam[:, None, :] + shift[None, :, None]), axis=-1) / g
 
-    def summary(self, rho: float | None = None, g: float = 1.0) -> TrialSummary:
-        """Exact mean vs the law's mean (default ``rho``: :meth:`rho`)."""
+    def bounded_law(self, g: float = 1.0) -> NDArray[np.float64]:
+        """The bounded-field law on each deployment, (B, K) [m^2]; NaN where skipped."""
+        if self.bounded is None:
+            raise InvalidParameterError(
+                "these trials have no bounded-field law: run them with bounded=True"
+            )
+        return np.where(self.localizable[:, None], self.bounded, np.nan) / g
+
+    def allowance(self) -> NDArray[np.float64]:
+        """The Jensen allowance of the bounded law at each level, pooled over the localizable
+        deployments (:func:`anchor_law_allowance`); NaN at ``M~ = 0``."""
+        if self.jensen is None:
+            raise InvalidParameterError("these trials have no Jensen terms: run with bounded=True")
+        q, tr = self.jensen[self.localizable].sum(axis=0)
+        m = self.n_new_anchors.astype(float)
+        out = np.full(m.shape, np.nan)
+        out[m > 0] = allowance_from_terms(float(q / tr), m[m > 0])
+        return out
+
+    def summary(
+        self, rho: float | None = None, g: float = 1.0, *, kind: str = "law"
+    ) -> TrialSummary:
+        """Exact mean vs Theorem 2 (``kind="law"``, default ``rho``: :meth:`rho`) or the
+        bounded-field law (``"bounded"``)."""
+        if kind not in ("law", "bounded"):
+            raise InvalidParameterError(f"kind must be 'law' or 'bounded', got {kind!r}")
         r = self.rho() if rho is None else rho
-        return _summarize(self.n_new_anchors, self.exact / g, self.law(r, g), self.localizable)
+        pred = self.law(r, g) if kind == "law" else self.bounded_law(g)
+        return _summarize(self.n_new_anchors, self.exact / g, pred, self.localizable)
 
 
 def anchor_trials(
@@ -436,6 +492,7 @@ def anchor_trials(
     chunk: int | None = None,
     rtol: float = DEFAULT_RTOL,
     base: tuple[ArrayLike, ArrayLike] | None = None,
+    bounded: bool = False,
 ) -> AnchorTrials:
     """Exact Monte Carlo counterpart of Theorem 2 (adding ``M~`` random anchors).
 
@@ -445,12 +502,13 @@ def anchor_trials(
         N and M of the existing network.
     radius : float
         Communication radius R [m] (``inf``: every pair).
-    size : float
-        Side L of the square field [m].
+    size : float or Field
+        Side L of the square field [m], or the field itself (:class:`Field`:
+        a rectangle, any simple polygon, the torus).
     n_new_anchors : sequence of int
         Strictly increasing levels ``M~``.
     torus : bool
-        Wrap the field into a torus (no boundary effects).
+        Wrap the square field into a torus (no boundary effects).
     n_deployments : int
         Number of random deployments B.
     rng : seed, SeedSequence or Generator
@@ -463,27 +521,36 @@ def anchor_trials(
         A fixed existing network, shapes (N, 2) and (M, 2) [m], used by every
         deployment (only the new anchors are random): Appendix A's law is
         claimed for any initial placement. Default: uniform random.
+    bounded : bool
+        Also evaluate the bounded-field law (:func:`bounded_anchor_law`) and
+        its Jensen terms on every deployment.
 
     Returns
     -------
     AnchorTrials
     """
-    levels, N, _, R, L, P, Q, Qn, step, params = _setup(
+    f, levels, N, _, R, L, P, Q, Qn, step, params = _setup(
         "n_new_anchors", n_agents, n_anchors, radius, size, n_new_anchors, torus,
         n_deployments, rng, chunk, base,
     )  # fmt: skip
     B = P.shape[0]
     exact = np.empty((B, levels.size))
     eig = np.empty((B, 2 * N))
+    law = np.empty((B, levels.size)) if bounded else None
+    jensen = np.empty((B, 2)) if bounded else None
     for s in range(0, B, step):
         sl = slice(s, s + step)
-        eig[sl] = np.linalg.eigvalsh(geometry_matrices(P[sl], Q[sl], R, torus=L))
+        F = geometry_matrices(P[sl], Q[sl], R, torus=L)
+        eig[sl] = np.linalg.eigvalsh(F)
+        if bounded:
+            law[sl] = law_spectrum(F, anchor_coverage(P[sl], R, f), rtol=rtol).trace(levels)
+            jensen[sl] = np.stack([v.sum(axis=-1) for v in jensen_terms(P[sl], R, f)], -1)
         for i, stop in enumerate(levels):
             known = np.concatenate([Q[sl], Qn[sl, :stop]], axis=1)
             exact[sl, i] = positions_traces(P[sl], known, R, torus=L, rtol=rtol)
     localizable = np.isfinite(exact[:, 0])
     exact[~localizable] = np.nan
-    return AnchorTrials(levels, exact, eig, localizable, params)
+    return AnchorTrials(levels, exact, eig, localizable, params, law, jensen)
 
 
 @dataclass(frozen=True, eq=False)
@@ -506,6 +573,11 @@ class AgentTrials(_Trials):
     agents : ndarray, shape (B, N, 2)
         Existing agents' positions [m] (for the structure of ``gain``).
     params : dict
+    increment : ndarray, shape (B, 2N, 2N), or None
+        ``Gamma`` of :func:`agent_increment` on each deployment (with
+        ``bounded=True``): the expected gain per new agent.
+    bounded : ndarray, shape (B, K), or None
+        The finite-radius law :func:`bounded_agent_law` (unit g) [m^2].
     """
 
     n_new_agents: NDArray[np.intp]
@@ -516,6 +588,8 @@ class AgentTrials(_Trials):
     localizable: NDArray[np.bool_]
     agents: NDArray[np.float64]
     params: dict = field(default_factory=dict)
+    increment: NDArray[np.float64] | None = None
+    bounded: NDArray[np.float64] | None = None
 
     def law(self, rho: float, g: float = 1.0) -> NDArray[np.float64]:
         """Theorem 3's trace on each deployment, (B, K) [m^2]; NaN where skipped.
@@ -540,14 +614,28 @@ class AgentTrials(_Trials):
         out[ok] = agent_law_corollary(self.base[ok], self.n_new_agents, rho, g)
         return out
 
+    def bounded_law(self, g: float = 1.0) -> NDArray[np.float64]:
+        """The finite-radius law on each deployment, (B, K) [m^2]; NaN where skipped."""
+        if self.bounded is None:
+            raise InvalidParameterError(
+                "these trials have no finite-radius law: run them with bounded=True"
+            )
+        return np.where(self.localizable[:, None], self.bounded, np.nan) / g
+
     def summary(
         self, rho: float | None = None, g: float = 1.0, *, kind: str = "law"
     ) -> TrialSummary:
-        """Exact mean vs Theorem 3 (``kind="law"``) or its corollary (``"corollary"``)."""
-        if kind not in ("law", "corollary"):
-            raise InvalidParameterError(f"kind must be 'law' or 'corollary', got {kind!r}")
-        r = self.rho() if rho is None else rho
-        pred = self.law(r, g) if kind == "law" else self.corollary(r, g)
+        """Exact mean vs Theorem 3 (``kind="law"``), its corollary (``"corollary"``) or the
+        finite-radius law (``"bounded"``)."""
+        if kind not in ("law", "corollary", "bounded"):
+            raise InvalidParameterError(
+                f"kind must be 'law', 'corollary' or 'bounded', got {kind!r}"
+            )
+        if kind == "bounded":
+            pred = self.bounded_law(g)
+        else:
+            r = self.rho() if rho is None else rho
+            pred = self.law(r, g) if kind == "law" else self.corollary(r, g)
         return _summarize(self.n_new_agents, self.exact / g, pred, self.localizable)
 
 
@@ -564,6 +652,7 @@ def agent_trials(
     chunk: int | None = None,
     rtol: float = DEFAULT_RTOL,
     base: tuple[ArrayLike, ArrayLike] | None = None,
+    bounded: bool = False,
 ) -> AgentTrials:
     """Exact Monte Carlo counterpart of Theorem 3 (adding ``N~`` random agents).
 
@@ -571,13 +660,15 @@ def agent_trials(
     The exact quantity is the trace of the inverse of the Schur complement of
     the enlarged Fisher matrix onto the existing agents (:func:`new_agent_gain`).
     Parameters as in :func:`anchor_trials` (including ``base``, a fixed existing
-    network), with ``n_new_agents`` the levels ``N~``.
+    network, and ``size`` a :class:`Field`), with ``n_new_agents`` the levels
+    ``N~``; ``bounded=True`` also computes :func:`agent_increment` and the
+    finite-radius law on every deployment (a quadrature, ~0.1-1 s each).
 
     Returns
     -------
     AgentTrials
     """
-    levels, N, _, R, L, P, Q, Z, step, params = _setup(
+    f, levels, N, _, R, L, P, Q, Z, step, params = _setup(
         "n_new_agents", n_agents, n_anchors, radius, size, n_new_agents, torus,
         n_deployments, rng, chunk, base,
     )  # fmt: skip
@@ -596,4 +687,11 @@ def agent_trials(
     base_tr = trace_inverse(base, rtol=rtol)
     localizable = np.isfinite(base_tr)
     exact[~localizable] = np.nan
-    return AgentTrials(levels, exact, base, gain, np.linalg.eigvalsh(base), localizable, P, params)
+    inc = law = None
+    if bounded:
+        from ._increment import agent_increment  # (it imports this module)
+
+        inc = agent_increment(P, Q, R, f, rtol=rtol)
+        law = law_spectrum(base, inc, rtol=rtol).trace(levels)
+    eig = np.linalg.eigvalsh(base)
+    return AgentTrials(levels, exact, base, gain, eig, localizable, P, params, inc, law)
