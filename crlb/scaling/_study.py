@@ -67,6 +67,7 @@ _DIMS = {
     "bounded": ("deployment", "level"),
     "jensen": ("deployment", "jensen_term"),
     "increment": ("deployment", "row", "column"),
+    "anchors": ("deployment", "anchor", "coordinate"),
 }
 
 
@@ -163,11 +164,12 @@ def bounded_agent_task(params: Mapping[str, Any], rng: np.random.Generator) -> d
 
     The outputs of :func:`agent_law_task`, plus ``bounded`` (b, K) [m^2]
     (:func:`bounded_agent_law`) and ``increment`` (b, 2N, 2N), the expected
-    Schur increment per new agent (:func:`agent_increment`), unit g.
+    Schur increment per new agent (:func:`agent_increment`), unit g, and
+    ``anchors`` (b, M, 2) [m].
     """
     t = _task_trials(params, rng, agent_trials, bounded=True)
     out = _agent_outputs(t)
-    out.update(bounded=t.bounded, increment=t.increment)
+    out.update(bounded=t.bounded, increment=t.increment, anchors=t.anchors)
     return out
 
 
@@ -406,7 +408,7 @@ _OUTPUTS = {
     ("anchors", False): _ANCHOR_OUTPUTS,
     ("agents", False): _AGENT_OUTPUTS,
     ("anchors", True): (*_ANCHOR_OUTPUTS, "bounded", "jensen"),
-    ("agents", True): (*_AGENT_OUTPUTS, "bounded", "increment"),
+    ("agents", True): (*_AGENT_OUTPUTS, "bounded", "increment", "anchors"),
 }
 
 
@@ -414,7 +416,7 @@ def _trials(kind, bounded: bool, ds, j: int, levels, case, B: int, b: int, seed:
     """The Trials object of grid point ``j`` of a law sweep: its first B deployments."""
 
     def get(name: str) -> NDArray | None:
-        if not bounded and name in ("bounded", "jensen", "increment"):
+        if not bounded and name in ("bounded", "jensen", "increment", "anchors"):
             return None
         a = ds[name].values[j]  # (replicate, deployment, ...)
         return np.ascontiguousarray(a.reshape(-1, *a.shape[2:])[:B])
@@ -436,4 +438,5 @@ def _trials(kind, bounded: bool, ds, j: int, levels, case, B: int, b: int, seed:
         params,
         get("increment"),
         get("bounded"),
+        get("anchors"),
     )

@@ -574,10 +574,13 @@ class AgentTrials(_Trials):
         Existing agents' positions [m] (for the structure of ``gain``).
     params : dict
     increment : ndarray, shape (B, 2N, 2N), or None
-        ``Gamma`` of :func:`agent_increment` on each deployment (with
-        ``bounded=True``): the expected gain per new agent.
+        ``Gamma`` of :func:`agent_increment` on each localizable deployment
+        (with ``bounded=True``; NaN elsewhere): the expected gain per new agent.
     bounded : ndarray, shape (B, K), or None
         The finite-radius law :func:`bounded_agent_law` (unit g) [m^2].
+    anchors : ndarray, shape (B, M, 2), or None
+        Existing anchors' positions [m] (with ``bounded=True``: what the
+        increment of one new agent depends on besides ``agents``).
     """
 
     n_new_agents: NDArray[np.intp]
@@ -590,6 +593,7 @@ class AgentTrials(_Trials):
     params: dict = field(default_factory=dict)
     increment: NDArray[np.float64] | None = None
     bounded: NDArray[np.float64] | None = None
+    anchors: NDArray[np.float64] | None = None
 
     def law(self, rho: float, g: float = 1.0) -> NDArray[np.float64]:
         """Theorem 3's trace on each deployment, (B, K) [m^2]; NaN where skipped.
@@ -662,7 +666,8 @@ def agent_trials(
     Parameters as in :func:`anchor_trials` (including ``base``, a fixed existing
     network, and ``size`` a :class:`Field`), with ``n_new_agents`` the levels
     ``N~``; ``bounded=True`` also computes :func:`agent_increment` and the
-    finite-radius law on every deployment (a quadrature, ~0.1-1 s each).
+    finite-radius law on every localizable deployment (a quadrature, ~0.1-1 s
+    each; NaN elsewhere).
 
     Returns
     -------
@@ -691,7 +696,12 @@ def agent_trials(
     if bounded:
         from ._increment import agent_increment  # (it imports this module)
 
-        inc = agent_increment(P, Q, R, f, rtol=rtol)
-        law = law_spectrum(base, inc, rtol=rtol).trace(levels)
+        inc = np.full(base.shape, np.nan)  # only where the existing network is localizable
+        law = np.full(exact.shape, np.nan)
+        if localizable.any():
+            ok = localizable
+            inc[ok] = agent_increment(P[ok], Q[ok], R, f, rtol=rtol)
+            law[ok] = law_spectrum(base[ok], inc[ok], rtol=rtol).trace(levels)
     eig = np.linalg.eigvalsh(base)
-    return AgentTrials(levels, exact, base, gain, eig, localizable, P, params, inc, law)
+    anchors = Q if bounded else None
+    return AgentTrials(levels, exact, base, gain, eig, localizable, P, params, inc, law, anchors)
