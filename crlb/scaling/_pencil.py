@@ -272,7 +272,8 @@ def _diagonalize(F, D):
     n = F.shape[0]
     N = n // 2
     trF, trD = float(np.trace(F)), float(np.trace(D))
-    if trD < 0 or np.min(np.diag(D), initial=0.0) < 0:
+    dmax = float(np.max(np.abs(np.diag(D)), initial=0.0))
+    if np.min(np.diag(D), initial=0.0) < -1e-12 * dmax or (dmax == 0 and np.any(D != 0)):
         raise InvalidParameterError("the increment D is not positive semidefinite")
     s = trF / trD if trF > 0 and trD > 0 else 1.0
     S = F + s * D
@@ -304,8 +305,10 @@ def _singular_pencil(S, F, N):
     # pad to n: the null directions carry no weight here (their agents are `blind`)
     t = np.concatenate([t_r, np.ones(int(null.sum()))])
     V = np.concatenate([G @ W, np.zeros((S.shape[0], int(null.sum())))], axis=1)
-    moved = np.abs(U[:, null]) * np.sqrt(np.maximum(np.diag(S), 0.0))[:, None]
+    diag = np.maximum(np.diag(S), 0.0)
+    moved = np.abs(U[:, null]) * np.sqrt(diag)[:, None]  # the rule of crlb.linalg
     hit = np.any(moved > NULL_TOL * max(float(moved.max(initial=0.0)), 1e-300), axis=1)
+    hit |= diag <= CERT * EPS * top  # a coordinate that nothing informs
     blind = hit[:N] | hit[N:]
     return t, V, blind
 

@@ -353,3 +353,71 @@ def test_trial_results_compare_hash_and_stay_read_only():
     for arr in (t.exact, a.gain, s.exact_mean):
         with pytest.raises(ValueError, match="read-only"):
             arr.flat[0] = 0.0
+
+
+# ------------------------------------------------------- fields and the bounded-field laws
+
+
+def test_square_and_torus_grid_points_are_unchanged_by_fields():
+    """A Field.square / Field.torus case is the same sweep point as size/torus (same store)."""
+    from crlb.scaling import Field, law_study
+    from crlb.scaling._study import _case
+
+    assert _case(0, {"n_agents": 5, "radius": 30.0, "field": Field.square(100.0)}) == _case(
+        0, {"n_agents": 5, "radius": 30.0, "size": 100.0}
+    )
+    assert _case(0, {"n_agents": 5, "radius": 30.0, "field": Field.torus(100.0)}) == _case(
+        0, {"n_agents": 5, "radius": 30.0, "size": 100.0, "torus": True}
+    )
+    kw = dict(n_deployments=6, seed=3, workers=1, quiet=True)
+    a = law_study("anchors", [{"n_agents": 8, "n_anchors": 3, "radius": 40.0, "size": 100.0}],
+                  [20], **kw)[0]  # fmt: skip
+    case = {"n_agents": 8, "n_anchors": 3, "radius": 40.0, "field": Field.square(100.0)}
+    b = law_study("anchors", [case], [20], bounded=True, **kw)[0]
+    np.testing.assert_array_equal(a.exact, b.exact)  # the same deployments and exact traces
+    assert b.bounded.shape == (6, 1) and b.jensen.shape == (6, 2)
+
+
+def test_anchor_trials_in_a_polygon_and_the_bounded_law():
+    from crlb.scaling import (
+        Field,
+        anchor_coverage,
+        anchor_trials,
+        bounded_anchor_law,
+        geometry_matrices,
+    )
+
+    f = Field.polygon([(0, 0), (120, 0), (120, 60), (60, 60), (60, 120), (0, 120)])
+    t = anchor_trials(10, 4, 40.0, f, [50, 500], n_deployments=12, rng=2, bounded=True)
+    assert t.params["field"].startswith("polygon:") and t.field().kind == "polygon"
+    s = t.summary(kind="bounded")
+    assert np.all(s.rel_gap < 2 * s.rel_gap_se + 1e-12)  # Jensen: the law is below the mean
+    # the same law recomputed from the deployments (same seed, same draws)
+    P, Q, _ = uniform_deployments(12, (10, 4, 500), 1.0, rng=2, field=f)
+    law = bounded_anchor_law(geometry_matrices(P, Q, 40.0), anchor_coverage(P, 40.0, f), [50, 500])
+    np.testing.assert_allclose(t.bounded, law, rtol=1e-12)
+    assert np.all(f.contains(P.reshape(-1, 2)))
+    with pytest.raises(InvalidParameterError, match="torus"):
+        anchor_trials(5, 3, 40.0, f, [5], torus=True, n_deployments=2)
+
+
+def test_agent_trials_bounded_increment_is_the_mean_gain():
+    from crlb.scaling import Field, agent_trials
+
+    f = Field.torus(100.0)
+    t = agent_trials(10, 4, 35.0, f, [400], n_deployments=6, rng=4, bounded=True)
+    ok = t.localizable
+    assert ok.any() and np.all(np.isnan(t.increment[~ok]))
+    per = np.einsum("bii->b", t.gain[ok]) / 400
+    law = np.einsum("bii->b", t.increment[ok])
+    # the trace of the gain per new agent: a mean of 400 i.i.d. terms (loose: 6 deployments)
+    assert abs(per.mean() / law.mean() - 1) < 0.05
+    assert t.anchors.shape == (6, 4, 2)
+
+
+def test_bounded_tasks_have_stable_names():
+    from crlb.scaling import bounded_agent_task, bounded_anchor_task
+    from crlb.sweep._task import task_name
+
+    assert task_name(bounded_anchor_task) == "crlb.scaling:bounded_anchor_task"
+    assert task_name(bounded_agent_task) == "crlb.scaling:bounded_agent_task"
