@@ -21,6 +21,13 @@ random anchors are added, the time to get every exact ``Tr(F~_G^-1)``:
 
 Targets (issue 3): batched >= 5x faster than the loop; 1e4 deployments in
 under 30 s. The traces of the two routes are compared on the subset.
+
+It then times the laws that hold in bounded fields on the same deployments
+(issue 14): the exact coverage integrals ``Phi(u_k)`` of every agent
+(:func:`~crlb.scaling.anchor_coverage`), the pencil ``F_G + m D`` diagonalized
+once (:func:`~crlb.scaling.law_spectrum`) and the trace at 10 levels of
+``M~``; and the expected Schur increment of one new agent
+(:func:`~crlb.scaling.agent_increment`, a quadrature) on a few deployments.
 """
 
 from __future__ import annotations
@@ -40,8 +47,12 @@ from scipy.spatial import cKDTree  # noqa: E402
 
 from crlb.fisher import geometry_matrix  # noqa: E402
 from crlb.scaling import (  # noqa: E402
+    Field,
     add_blocks,
+    agent_increment,
+    anchor_coverage,
     geometry_matrices,
+    law_spectrum,
     link_blocks,
     positions_traces,
     trace_inverse,
@@ -138,6 +149,31 @@ def main(argv=None) -> None:
     print(f"max relative difference of the traces: batched vs loop {err:.1e} (subset), "
           f"fused vs stacked {err2:.1e}, same singular set: {bool(same.all())} "
           f"({int((~np.isfinite(fast)).sum())} singular deployments in all)")  # fmt: skip
+    bounded_laws(P, Q, 200 if args.quick else 2_000)
+
+
+def bounded_laws(P, Q, n: int) -> None:
+    """The bounded-field laws on the first ``n`` deployments (unit square field)."""
+    field = Field.square(1.0)
+    t = time.perf_counter()
+    D = anchor_coverage(P[:n], RADIUS, field)
+    t_cov = time.perf_counter() - t
+    F = geometry_matrices(P[:n], Q[:n], RADIUS)
+    t = time.perf_counter()
+    spec = law_spectrum(F, D)
+    t_spec = time.perf_counter() - t
+    t = time.perf_counter()
+    spec.trace(np.geomspace(10, 1e4, 10).astype(int))
+    t_tr = time.perf_counter() - t
+    k = 3
+    t = time.perf_counter()
+    agent_increment(P[:k], Q[:k], RADIUS, field)
+    t_inc = (time.perf_counter() - t) / k
+    print(f"bounded-field anchor law on {n} deployments: coverage {t_cov:.3f} s "
+          f"({t_cov / (n * N) * 1e6:.1f} us per agent), pencil {t_spec:.2f} s "
+          f"({t_spec / n * 1e3:.2f} ms per deployment), 10 levels {t_tr:.3f} s")  # fmt: skip
+    print(f"finite-radius agent law: agent_increment {t_inc:.2f} s per deployment "
+          f"(N = {N}, M = {M}, 256 angles)")  # fmt: skip
 
 
 if __name__ == "__main__":

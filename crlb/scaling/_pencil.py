@@ -172,10 +172,12 @@ class LawSpectrum:
         inv = 1.0 / den
         V = self.weights  # (..., N, 2N)
         mse = np.einsum("...ki,...i->...k", V, inv)
-        # the rule of crlb.linalg on A = F_G + m D: A_cc [A^-1]_cc <= 1 / rtol, per agent
-        A = self.base + m * self.increment
+        # the rule of crlb.linalg on A = F_G + m D: A_cc [A^-1]_cc <= 1 / rtol (per agent,
+        # with the agent's trace bounding each coordinate's variance)
         N = self.n_agents
-        diag = np.diagonal(A, axis1=-2, axis2=-1)
+        diag = np.diagonal(self.base, axis1=-2, axis2=-1) + m * np.diagonal(
+            self.increment, axis1=-2, axis2=-1
+        )
         worst = np.maximum(diag[..., :N], diag[..., N:]) * mse
         bad = self.blind | ~(worst * self.rtol <= 1.0)
         return np.where(bad, np.inf, mse)
