@@ -51,7 +51,7 @@ from crlb.sweep import task as sweep_task
 from ._budget import EvaluationBudget, check_law, deployment_cost, evaluation_cost, exact_limit
 from ._curves import DesignCurve, _Rows
 from ._feasibility import ExactSearch, bracket, feasibility
-from ._problem import DesignProblem
+from ._problem import DesignProblem, parse_statistic
 from ._result import DesignResult
 from ._search import search_many
 from ._statistics import _check_replicates
@@ -155,12 +155,17 @@ design_task.sweep_parameters = (  # type: ignore[attr-defined]
 
 
 class _Law:
-    """The anchor law on base agent deployments: per-agent MSE at any M by eigenvectors.
+    """A scaling law on base agent deployments: per-agent MSE at any M from one factorization.
 
-    For base ``F_G = V diag(lambda) V^T`` (the agents' links and any existing
-    anchors) agent k's MSE with M new anchors is
-    ``sum_i (V_{k,i}^2 + V_{N+k,i}^2) / (lambda_i + rho M / 2)``: the diagonal
-    blocks of ``(F_G + rho M/2 I)^{-1}``, whose trace is Theorem 2's sum.
+    ``paper=True``: Theorem 2, ``F_G + (rho M / 2) I``; agent k's MSE is
+    ``sum_i (V_{k,i}^2 + V_{N+k,i}^2) / (lambda_i + rho M / 2)`` for
+    ``F_G = V diag(lambda) V^T``. Default: the law that holds in the field
+    (:func:`crlb.scaling.bounded_anchor_law`), ``F_G + M D`` with ``D`` the
+    agents' own expected information per anchor
+    (:func:`crlb.scaling.anchor_coverage`: fewer anchors, from fewer
+    directions, near the boundary), each agent's MSE raised by its
+    second-order Jensen term (:meth:`correction`): the exact bound is random
+    with the anchors, and its mean is above the bound of the mean information.
     """
 
     def __init__(
@@ -169,41 +174,75 @@ class _Law:
         n_base: int,
         seed: int,
         budget: EvaluationBudget | None = None,
+        *,
+        paper: bool = False,
     ) -> None:
+        from crlb.scaling import Field, anchor_coverage, jensen_terms, law_spectrum
         from crlb.sweep import unit_seed
 
         n_base = 1 if problem.agent_positions else n_base
         check_law(problem, n_base, _budget(budget))  # before any dense matrix is allocated
         self.rho, self.rho_how = problem.rho_value()
+        self.paper = paper
         params = {**_task_points(problem), "n_anchors": 0}
         N = problem.n_agents
-        self.F, self.lam, self.W = [], [], []
+        field = Field.torus(problem.size) if problem.torus else Field.square(problem.size)
+        self.F, self.lam, self.W, self.spectra, self.jensen = [], [], [], [], []
         for r in range(n_base):
             # the agents of Monte Carlo replicate r (common random numbers)
             rng = np.random.default_rng(unit_seed(params, r, seed=seed, common_random_numbers=True))
-            F = _base_geometry(params, _draw_agents(params, rng), np.zeros((0, 2)))
-            lam, V = np.linalg.eigh(F)
+            agents = _draw_agents(params, rng)
+            F = _base_geometry(params, agents, np.zeros((0, 2)))
             self.F.append(F)
-            self.lam.append(np.maximum(lam, 0.0))  # round-off below 0 on the null space
-            self.W.append(V[:N] ** 2 + V[N:] ** 2)
+            if paper:
+                lam, V = np.linalg.eigh(F)
+                self.lam.append(np.maximum(lam, 0.0))  # round-off below 0 on the null space
+                self.W.append(V[:N] ** 2 + V[N:] ** 2)
+                continue
+            D = anchor_coverage(agents, problem.radius, field)
+            self.spectra.append(law_spectrum(F, D))
+            q, tr_inv = jensen_terms(agents, problem.radius, field)
+            d = np.diag(F)
+            # J_k, tr Phi_k, tr F_G,kk (agent k's own information before the anchors)
+            self.jensen.append((q / tr_inv, np.trace(D, axis1=1, axis2=2), d[:N] + d[N:]))
         self.n_base = n_base
+
+    def correction(self, m: int) -> NDArray[np.float64]:
+        """(n_base, N) each agent's relative second-order Jensen term at m new anchors.
+
+        ``w^2 (a + (7/4) a^2)`` with ``a = J_k / m`` (:func:`crlb.scaling.anchor_law_allowance`
+        for one agent) and ``w = m tr Phi_k / (tr F_G,kk + m tr Phi_k)``, the anchors' share
+        of the agent's information (a scalar ``E[1/(f + X)]`` has the relative excess
+        ``var X / (f + E X)^2 = (var X / (E X)^2) w^2``). Zero for Theorem 2 and at m = 0.
+        """
+        if self.paper or m == 0:
+            return np.zeros((self.n_base, self.F[0].shape[0] // 2))
+        out = []
+        for J, tr_phi, tr_f in self.jensen:
+            w = m * tr_phi / (tr_f + m * tr_phi)
+            a = J / m
+            out.append(w * w * (a + 1.75 * a * a))
+        return np.stack(out)
 
     def mse(self, m: int) -> NDArray[np.float64]:
         """(n_base, N) per-agent MSE at g = 1 with m new anchors."""
-        c = 0.5 * self.rho * m
-        if c == 0:  # no new anchors: the exact bound of the base network
+        if m == 0:  # no new anchors: the exact bound of the base network
             return np.stack(
                 [
                     np.trace(position_bounds(F, allow_singular=True).covariance, axis1=1, axis2=2)
                     for F in self.F
                 ]
             )
-        return np.stack([W @ (1.0 / (lam + c)) for W, lam in zip(self.W, self.lam)])
+        if self.paper:
+            c = 0.5 * self.rho * m
+            return np.stack([W @ (1.0 / (lam + c)) for W, lam in zip(self.W, self.lam)])
+        law = np.stack([s.agent_mse([m])[0] for s in self.spectra])
+        return law * (1.0 + self.correction(m))
 
     def trace(self, m: ArrayLike) -> NDArray[np.float64]:
-        """(n_base, len(m)) Theorem 2's trace at g = 1 (valid for m > 0)."""
-        c = 0.5 * self.rho * np.atleast_1d(np.asarray(m, dtype=float))
-        return np.stack([np.sum(1.0 / (lam[None, :] + c[:, None]), axis=1) for lam in self.lam])
+        """(n_base, len(m)) the law's trace at g = 1 (valid for m > 0)."""
+        ms = np.atleast_1d(np.asarray(m, dtype=int))
+        return np.stack([self.mse(int(k)).sum(axis=1) for k in ms], axis=1)
 
 
 class _Exact:
@@ -490,6 +529,12 @@ def design(
     law_ans = search_many(
         [_meets(law_rows, tg, "value") for tg in targets], starts, lo_m, p.max_anchors
     )
+    paper = _Law(p, n_base, seed, budget, paper=True)  # Theorem 2, for comparison
+    paper_rows = _Rows(p, paper.mse)
+    paper_ans = search_many(
+        [_meets(paper_rows, tg, "value") for tg in targets], starts, lo_m, p.max_anchors
+    )
+    notes = tuple(_law_note(p, law, m) for m in law_ans)
     none = (None,) * len(gs)
     exact_rows, (ex_ans, ex_point, ex_lower) = None, (none, none, none)
     if search is not None:
@@ -501,6 +546,7 @@ def design(
             )
         search = replace(search, spent=ex.spent, cut=ex.exhausted)
     _extend_law_curve(p, law_rows, [*law_ans, *ex_ans], exact_rows, lo_m)
+    _extend_law_curve(p, paper_rows, [*paper_ans, *ex_ans], exact_rows, lo_m)
     feasible, reason, per_ok, alpha_min = feasibility(
         p, gs, ex_ans if run_exact else law_ans, law_rows, exact_rows, search
     )
@@ -530,6 +576,42 @@ def design(
         per_alpha_feasible=per_ok,
         alpha_min=alpha_min,
         settings=settings,
+        paper_anchors=tuple(paper_ans),
+        paper=paper_rows.curve("paper"),
+        law_notes=notes,
+    )
+
+
+#: A second-order Jensen term above this fraction of the law's own value for the agent that
+#: sets the statistic means the neglected orders are of the same size: the law's M is then
+#: not reliable (in the README's examples it is within 10% of the exact M below it, 20-50%
+#: off above it).
+LAW_RELIABLE_CORRECTION = 0.5
+
+
+def _law_note(p: DesignProblem, law: _Law, m: int | None) -> str | None:
+    """Why the law's answer at M = ``m`` may be off, or None when its expansion holds."""
+    if m is None or m == 0:
+        return None
+    mse, corr = law.mse(m), law.correction(m)
+    kind, q = parse_statistic(p.statistic)
+    k = (
+        np.argmax(mse, axis=1)  # the mean is dominated by the worst agent, like "worst"
+        if q is None
+        else np.argsort(mse, axis=1)[:, min(mse.shape[1] - 1, int(q * mse.shape[1]))]
+    )
+    rows = np.arange(mse.shape[0])
+    c = float(np.median(corr[rows, k]))
+    if c <= LAW_RELIABLE_CORRECTION:
+        return None
+    # tr Phi_k is the probability that an anchor is within R of agent k
+    expected = m * float(np.median([tr[kk] for (_, tr, _), kk in zip(law.jensen, k)]))
+    who = "worst agent" if q is None else f"agent at the {100 * q:g}th percentile"
+    return (
+        f"the law may be more than 10% off at M = {m}: the {who} (it sets the {kind} statistic) "
+        f"expects only about {expected:.1f} anchors within R, and its second-order Jensen "
+        f"term is {100 * c:.0f}% of the law's value (the bound of few random links is "
+        "heavy-tailed); use the exact answer"
     )
 
 

@@ -46,6 +46,14 @@ class DesignResult:
         The smallest alpha at which ``max_anchors`` anchors suffice (by the
         exact upper limit when run, else the law); None when no alpha does or
         M = ``max_anchors`` was not evaluated (every alpha feasible below it).
+    paper_anchors : tuple of (int or None)
+        Theorem 2's answer (``rho M / 2 I`` for every agent), for comparison:
+        ``law_anchors`` is the law that holds in the field.
+    paper : DesignCurve or None
+        Theorem 2's curve at g = 1.
+    law_notes : tuple of (str or None)
+        Per alpha, why the law's answer may be more than 10% off (None: its
+        second-order expansion holds for the agent that sets the statistic).
     settings : dict
         Method, replicates, base deployments, seed; the evaluation budget
         (``budget_seconds``, ``budget_total_seconds``, ``budget_memory_bytes``)
@@ -82,6 +90,9 @@ class DesignResult:
     per_alpha_feasible: tuple
     alpha_min: float | None
     settings: dict
+    paper_anchors: tuple = ()
+    paper: DesignCurve | None = None
+    law_notes: tuple = ()
 
     def __post_init__(self) -> None:
         freeze_arrays(self)
@@ -97,7 +108,7 @@ class DesignResult:
         Also ``p_meet`` (with ``p_meet_lower``, ``p_meet_upper``): the fraction of
         deployments meeting the target. None if that M was not evaluated.
         """
-        curve = self.law if method == "law" else self.exact
+        curve = {"law": self.law, "paper": self.paper}.get(method, self.exact)
         if curve is None or m is None or m not in curve.m:
             return None
         row = curve.at(m)
@@ -130,12 +141,16 @@ class DesignResult:
                     "law": {
                         "n_anchors": self.law_anchors[i],
                         "statistic": self.statistic("law", i, self.law_anchors[i]),
+                        "note": self.law_notes[i] if self.law_notes else None,
+                    },
+                    "paper_law": {
+                        "n_anchors": self.paper_anchors[i] if self.paper_anchors else None,
                     },
                     "exact": exact,
                 }
             )
         curves = {}
-        for c in (self.law, self.exact):
+        for c in (self.law, self.paper, self.exact):
             if c is not None:
                 curves[c.method] = {
                     "m": c.m.tolist(),
@@ -183,6 +198,11 @@ class DesignResult:
             f"{100 * p.reliability:g}% of random deployments; budget {p.max_anchors} new "
             f"anchors; rho = {self.rho:.4g} ({self.rho_how}).",
             *self._table(),
+            *(
+                f"Law at alpha = {a:g}: {note}."
+                for a, note in zip(self.alpha, self.law_notes)
+                if note
+            ),
             f"Feasible: {self.feasible}. {self.reason}",
             "Assumptions: " + _assumptions(p, self.settings),
         ]
@@ -224,7 +244,7 @@ class DesignResult:
     def _table(self) -> list[str]:
         """One row per alpha: the law's M and statistic, and the exact ones when run."""
         conf = f"{100 * self.problem.confidence:g}%"
-        head = f"{'alpha':>6} {'g [1/m^2]':>10} {'law M':>6} {'law [m]':>8}"
+        head = f"{'alpha':>6} {'g [1/m^2]':>10} {'paper M':>7} {'law M':>6} {'law [m]':>8}"
         if self.exact is not None:
             head += f" {'exact M':>8} {'exact [m] (' + conf + ' CI)':>26} {'meet':>6} {'gap':>5}"
             head += "  ambiguous"
@@ -232,7 +252,12 @@ class DesignResult:
         for i, a in enumerate(self.alpha):
             lm = self.law_anchors[i]
             ls = self.statistic("law", i, lm)
-            row = f"{a:>6.3g} {self.g[i]:>10.4g} {_fmt_m(lm):>6} {_fmt_v(ls):>8}"
+            pm = self.paper_anchors[i] if self.paper_anchors else None
+            mark = "*" if self.law_notes and self.law_notes[i] else ""
+            row = (
+                f"{a:>6.3g} {self.g[i]:>10.4g} {_fmt_m(pm):>7} {_fmt_m(lm) + mark:>6} "
+                f"{_fmt_v(ls):>8}"
+            )
             if self.exact is not None:
                 em = self.exact_anchors[i]
                 es = self.statistic("exact", i, em)

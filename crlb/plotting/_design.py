@@ -155,7 +155,12 @@ def plot_feasible_region(
         ok = values[None, :] <= tg[:, None]
         return np.where(ok.any(axis=1), ms[np.argmax(ok, axis=1)], np.nan)
 
-    ax1.plot(A, first_meeting(law.value[pos], law.m[pos]), "-", label="scaling law")
+    ax1.plot(A, first_meeting(law.value[pos], law.m[pos]), "-", label="law in the field")
+    pp = result.paper
+    if pp is not None:
+        ppos = (pp.m > 0) & np.isfinite(pp.value)
+        ax1.plot(A, first_meeting(pp.value[ppos], pp.m[ppos]), "--", color="tab:red",
+                 label="Theorem 2 (paper)")  # fmt: skip
     e = result.exact
     if e is not None:
         ax1.step(A, first_meeting(e.upper, e.m), where="mid", color="0.5", lw=0.8,

@@ -12,7 +12,13 @@ from typing import TYPE_CHECKING
 
 from crlb._lib.lazy import lazy_attributes
 
-from ._coverage import anchor_coverage, anchor_law_allowance, coverage_moments, rho_field
+from ._coverage import (
+    anchor_coverage,
+    anchor_law_allowance,
+    coverage_moments,
+    jensen_terms,
+    rho_field,
+)
 from ._fields import Field
 from ._laws import (
     AgentLaw,
@@ -89,6 +95,7 @@ __all__ = [
     "coverage_moments",
     "geometry_matrices",
     "is_information_matrix",
+    "jensen_terms",
     "law_spectrum",
     "law_study",
     "link_blocks",

@@ -100,14 +100,55 @@ def test_law_answer_equals_brute_force_over_m(statistic):
                 want = M
                 break
         assert want is not None and want > 1  # an interior answer: the test is not vacuous
-        assert res.law_anchors[i] == want
+        assert res.paper_anchors[i] == want  # Theorem 2's answer, reported beside the law's
     assert res.exact is None and res.n_anchors == res.law_anchors[0]
+
+
+@pytest.mark.parametrize("statistic", STATS)
+def test_bounded_law_answer_equals_brute_force_over_m(statistic):
+    """Independent route: dense inverses of F_G + M blockdiag(Phi_k) for every M, each agent's
+    MSE times (1 + its Jensen term), statistic by numpy."""
+    from crlb.scaling import Field, anchor_coverage, jensen_terms
+
+    p = small(statistic=statistic, target=TARGET[statistic], alpha=(0.2, 0.7), max_anchors=300)
+    n_base, seed = 5, 2
+    res = design(p, method="law", n_base=n_base, seed=seed)
+    N = p.n_agents
+    f = Field.square(p.size)
+    bases = []
+    for r in range(n_base):
+        _, A = agents_of_replicate(p, r, seed)
+        F = geometry_matrix(deployment_graph(A, None, p.radius))
+        Phi = anchor_coverage(A, p.radius, f)
+        D = np.zeros((2 * N, 2 * N))
+        for k in range(N):
+            D[np.ix_([k, N + k], [k, N + k])] = Phi[k]
+        q, tr_inv = jensen_terms(A, p.radius, f)
+        tr_phi = np.trace(Phi, axis1=1, axis2=2)
+        tr_f = np.diag(F)[:N] + np.diag(F)[N:]
+        bases.append((F, D, q / tr_inv, tr_phi, tr_f))
+    for i, g in enumerate(los_nlos_information(p.alphas, p.los, p.nlos)):
+        want = None
+        for M in range(1, p.max_anchors + 1):
+            mse = []
+            for F, D, J, tr_phi, tr_f in bases:
+                inv = np.linalg.inv(F + M * D)
+                w = M * tr_phi / (tr_f + M * tr_phi)
+                a = J / M
+                corr = 1 + w * w * (a + 1.75 * a * a)
+                mse.append((np.diag(inv)[:N] + np.diag(inv)[N:]) * corr / g)
+            if statistic_direct(np.array(mse), statistic, p.reliability) <= p.target:
+                want = M
+                break
+        assert want is not None and want > 1
+        assert res.law_anchors[i] == want
+        assert want >= res.paper_anchors[i]  # boundary agents: the field's law needs more
 
 
 def test_law_trace_equals_theorem_2_eigenvalue_sum():
     """With existing anchors F_G is full rank and crlb.scaling.anchor_law applies."""
     p = small(n_agents=8, anchors=[[10.0, 10.0], [90.0, 20.0], [50.0, 90.0]])
-    law = _Law(p, n_base=3, seed=1)
+    law = _Law(p, n_base=3, seed=1, paper=True)
     ms = np.array([1, 5, 40, 300])
     rho = rho_square(p.radius, p.size)
     for b, F in enumerate(law.F):
@@ -125,7 +166,7 @@ def test_law_singular_base_each_null_direction_contributes_2_over_rho_m():
     """Agents alone: F_G has the null space of translations and rotation; the law's
     trace still has the form sum 1/(lambda + rho M/2), the zero eigenvalues giving 2/(rho M)."""
     p = small(n_agents=7)
-    law = _Law(p, n_base=1, seed=0)
+    law = _Law(p, n_base=1, seed=0, paper=True)
     lam = np.linalg.eigvalsh(law.F[0])
     assert np.sum(lam < 1e-9 * lam[-1]) >= 3
     M = 17
