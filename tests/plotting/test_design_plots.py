@@ -29,7 +29,7 @@ def test_design_plots_write_png_and_pdf(tmp_path):
 
 
 def test_plot_design_labels_say_the_statistic_and_the_answer():
-    res = design(small(statistic="worst"), method="law")
+    res = design(small(statistic="worst", max_anchors=200), method="law")  # an M the law reaches
     ax = plot_design(res).axes[0]
     assert ax.get_ylabel() == "worst agent's RMSE bound [m]"
     assert any(t.get_text() == f"M = {res.law_anchors[0]}" for t in ax.texts)
