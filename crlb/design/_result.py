@@ -296,8 +296,10 @@ def _assumptions(p: DesignProblem, settings: dict) -> str:
         "every bound scales as 1/sqrt(g); new anchors uniform in the field",
         f"law: F_G of the agents' own links{' and the existing anchors' if p.anchors else ''} "
         f"on {settings.get('n_base')} agent deployment(s) (the Monte Carlo's first ones), each "
-        "agent's MSE from the diagonal blocks of (F_G + rho M/2 I)^-1 / g (Theorem 2's trace, "
-        "per agent; a singular F_G is allowed)",
+        "agent's MSE from the diagonal blocks of (F_G + M D)^-1 / g, D = blockdiag(Phi_k) the "
+        "expected information of one anchor uniform in the field (exact disk-field integrals), "
+        "times 1 + its second-order Jensen term (a singular F_G is allowed); paper M: Theorem "
+        "2, D = rho/2 I for every agent",
     ]
     if settings.get("replicates"):
         parts.append(
