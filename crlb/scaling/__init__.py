@@ -6,6 +6,14 @@ The laws (:func:`anchor_law`, Theorem 2; :func:`agent_law` and
 random deployments, the exact quantities (:func:`anchor_trials`,
 :func:`agent_trials`, batched over deployments with compiled kernels) and the
 sweep tasks that run them at scale (:func:`law_study`).
+
+Beyond the paper, the laws that hold in bounded fields (:class:`Field`:
+squares, rectangles, simple polygons, the torus): :func:`anchor_coverage`,
+what one anchor uniform in the field gives each agent (exact disk-polygon
+integrals), :func:`agent_increment`, the expected Schur increment of one new
+agent at finite radius, and :func:`bounded_anchor_law` /
+:func:`bounded_agent_law`, ``Tr((F_G + m D)^-1)`` at every ``m`` from one
+factorization (:func:`law_spectrum`).
 """
 
 from typing import TYPE_CHECKING
@@ -120,12 +128,6 @@ _MODULES = {
         "AnchorTrials",
         "TrialSummary",
         "agent_trials",
-        "block_diagonal_increment",
-        "bounded_agent_task",
-        "bounded_anchor_task",
-        "bounded_agent_law",
-        "bounded_anchor_law",
-        "coverage_moments",
         "anchor_trials",
         "new_agent_gain",
     ),
