@@ -107,8 +107,9 @@ def plot_feasible_region(
 ) -> Figure:
     """The feasible region over (alpha, M): smallest M vs alpha, and a contour of the statistic.
 
-    Left: the smallest M meeting the target against alpha, from the law (line,
-    every alpha by the separation principle), the exact answers at the
+    Left: the smallest M meeting the target against alpha, from the law that
+    holds in the field (line, every alpha by the separation principle), from
+    Theorem 2 (dashed, for comparison), the exact answers at the
     problem's alphas (squares; bars down to the ambiguous range) and, between
     them, the smallest evaluated M whose upper limit meets the target (steps).
     Right: the exact upper limit over ``(alpha, M)`` at the evaluated Ms (each
@@ -159,7 +160,7 @@ def plot_feasible_region(
     pp = result.paper
     if pp is not None:
         ppos = (pp.m > 0) & np.isfinite(pp.value)
-        ax1.plot(A, first_meeting(pp.value[ppos], pp.m[ppos]), "--", color="tab:red",
+        ax1.plot(A, first_meeting(pp.value[ppos], pp.m[ppos]), "--", color="tab:purple",
                  label="Theorem 2 (paper)")  # fmt: skip
     e = result.exact
     if e is not None:
@@ -197,7 +198,8 @@ def plot_feasible_region(
     ax2.set_xlabel("LOS fraction alpha")
     ax2.set_ylabel("number of new anchors M")
     ax2.set_title(
-        "white: target (exact), red dashed: target (law); grey: infinite or not evaluated",
+        "white: target (exact), red dashed: target (law in the field); "
+        "grey: infinite or not evaluated",
         fontsize=8,
     )
     fig.tight_layout()
