@@ -6,6 +6,7 @@ bad inputs and the JSON/text reports (the figures: tests/plotting, tests/paper).
 import json
 import math
 import os
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -38,7 +39,7 @@ from crlb.design import (
     summarize_bounds,
     wilson_interval,
 )
-from crlb.design._design import _Law, _task_points
+from crlb.design._design import LAW_RELIABLE_CORRECTION, _Law, _task_points
 from crlb.design._statistics import _quantile_interval
 from crlb.scaling import anchor_law, rho_square, rho_torus
 from crlb.sweep import unit_seed
@@ -522,6 +523,29 @@ def test_text_and_dict_reports():
     assert s["upper"] <= res.problem.target
     law_text = design(small(), method="law").to_text()
     assert law_text.startswith("Answer by the scaling law (alpha = 0.5): M = ")
+
+
+def test_law_says_where_its_expansion_fails():
+    """Few anchors per agent (alpha = 1, M ~ 14 in a 150 m field): the law's answer carries a
+    note naming the agent that sets the statistic and its Jensen term; many (alpha = 0.2) none."""
+    p = DesignProblem(n_agents=20, size=150.0, radius=50.0, target=1.0, alpha=(0.2, 1.0),
+                      statistic="mean", max_anchors=2000)  # fmt: skip
+    res = design(p, method="law", n_base=4)
+    assert res.law_notes[0] is None
+    note = res.law_notes[1]
+    head = f"the law may be more than 10% off at M = {res.law_anchors[1]}: the worst agent"
+    assert note.startswith(head + " (it sets the mean statistic) expects only about")
+    share = float(note.split("Jensen term is ")[1].split("%")[0])
+    assert share > 100 * LAW_RELIABLE_CORRECTION
+    text = res.to_text()
+    assert f"Law at alpha = 1: {note}." in text
+    rows = [line for line in text.splitlines() if line.lstrip().startswith(("0.2 ", "1 "))]
+    assert f"{res.law_anchors[1]}*" in rows[1] and "*" not in rows[0]
+    d = json.loads(json.dumps(res.to_dict(), allow_nan=False))
+    assert [a["law"]["note"] for a in d["per_alpha"]] == [None, note]
+    assert [a["paper_law"]["n_anchors"] for a in d["per_alpha"]] == list(res.paper_anchors)
+    q90 = design(replace(p, statistic="q90"), method="law", n_base=4)
+    assert all(n is None or "agent at the 90th percentile" in n for n in q90.law_notes)
 
 
 @settings(max_examples=60, deadline=None)
