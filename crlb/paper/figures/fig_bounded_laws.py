@@ -20,11 +20,20 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from crlb.paper.checks.check_bounded_laws import FIELDS, N_AGENTS, N_ANCHORS, RADIUS, anchor_study
+from crlb.scaling import AnchorTrials
 
 from ._common import figure_main, save_figure
 
 
-def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
+def levels(quick: bool = False) -> np.ndarray:
+    """The figure's ``M~``: 13 log-spaced levels from 10 to 10^4 (6 from 32 to 3162 quick)."""
+    lo, hi, n = (1.5, 3.5, 6) if quick else (1.0, 4.0, 13)
+    return np.unique(np.round(np.logspace(lo, hi, n)).astype(int))
+
+
+def main(
+    out_dir: str | Path, quick: bool = False, *, trials: list[AnchorTrials] | None = None
+) -> list[Path]:
     """Write ``fig_bounded_laws.png`` and ``.pdf``.
 
     Parameters
@@ -32,7 +41,10 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     out_dir : str or Path
         Output directory (created if needed).
     quick : bool
-        40 deployments and 6 levels instead of 500 and 13.
+        40 deployments and 6 levels instead of 300 and 13.
+    trials : list of AnchorTrials, optional
+        The study of every field of ``FIELDS`` (``anchor_study(levels(quick), B, quick)``),
+        already run, e.g. to report its numbers as well; default: run it here.
 
     Returns
     -------
@@ -41,34 +53,29 @@ def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    B = 40 if quick else 500
-    levels = np.unique(
-        np.round(np.logspace(1.5 if quick else 1, 3.5 if quick else 4, 6 if quick else 13)).astype(
-            int
-        )
-    )
+    if trials is None:
+        trials = anchor_study(levels(quick), 40 if quick else 300, quick)
     fig = Figure(figsize=(13.0, 6.5))
     axes = fig.subplots(2, 3, sharex=True, height_ratios=(3, 2))
-    for col, ((name, field), t) in enumerate(zip(FIELDS, anchor_study(levels, B, quick))):
+    for col, ((name, field), t) in enumerate(zip(FIELDS, trials)):
+        ms = t.n_new_anchors
         top, bottom = axes[0, col], axes[1, col]
         new, paper = t.summary(kind="bounded"), t.summary()
         top.errorbar(
-            levels, new.exact_mean, yerr=2 * new.exact_se, fmt="o", ms=3, color="k", capsize=2,
+            ms, new.exact_mean, yerr=2 * new.exact_se, fmt="o", ms=3, color="k", capsize=2,
             label="exact mean (+-2 s.e.)",
         )  # fmt: skip
-        top.plot(levels, new.law_mean, color="tab:green", label="bounded-field law")
-        top.plot(levels, paper.law_mean, "--", color="tab:blue", label="Theorem 2 (rho_field)")
+        top.plot(ms, new.law_mean, color="tab:green", label="bounded-field law")
+        top.plot(ms, paper.law_mean, "--", color="tab:blue", label="Theorem 2 (rho_field)")
         for s, color, label in (
             (new, "tab:green", "bounded-field law"),
             (paper, "tab:blue", "Theorem 2 (rho_field)"),
         ):
             bottom.errorbar(
-                levels, s.rel_gap, yerr=2 * s.rel_gap_se, fmt="o-", ms=3, capsize=2, color=color,
+                ms, s.rel_gap, yerr=2 * s.rel_gap_se, fmt="o-", ms=3, capsize=2, color=color,
                 label=label,
             )  # fmt: skip
-        bottom.fill_between(
-            levels, -t.allowance(), 0 * levels, color="0.85", label="Jensen allowance"
-        )
+        bottom.fill_between(ms, -t.allowance(), 0 * ms, color="0.85", label="Jensen allowance")
         bottom.axhline(0.0, color="0.3", lw=0.8)
         top.set_xscale("log")
         top.set_yscale("log")
