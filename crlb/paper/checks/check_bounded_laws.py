@@ -152,8 +152,8 @@ def agent_allowance(t: AgentTrials, draws: int, rng) -> np.ndarray:
         S = new_agent_gain(P, Q, w[:, None, :], t.params["radius"], torus=L)  # (draws, n, n)
         for i, n_new in enumerate(t.n_new_agents):
             G = np.linalg.inv(t.base[b] + n_new * t.increment[b])
-            GSG = np.einsum("ij,djk,kl->dil", G, S, G)
-            second = np.einsum("dij,dji->d", GSG, S @ G).mean()  # E Tr(G S G S G)
+            SG = S @ G
+            second = np.einsum("dij,dji->d", G @ SG, SG).mean()  # E Tr(G S G S G)
             mean_part = np.trace(G @ t.increment[b] @ G @ t.increment[b] @ G)
             num[i] += n_new * (second - mean_part)
             den[i] += np.trace(G)
