@@ -18,6 +18,13 @@ modality        f(diff)                                     unit of f
 The Fisher matrix only uses the outer product of the gradient, so the sign
 convention of ``diff`` (k minus m or m minus k) does not matter.
 
+Every distance is taken without overflow or underflow (:func:`norm`), and
+every gradient is built from unit vectors, so a range gradient is exact for
+any separation in the float range (1e-300 m or 1e300 m); the bearing,
+elevation and RSS gradients scale as ``1/distance`` and are ``+-inf`` only
+where that exceeds the float range. At coincident points (see
+:meth:`Modality.degenerate`) the gradient is nan.
+
 Examples
 --------
 >>> import numpy as np
@@ -37,11 +44,85 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.validate import real
+
 from .errors import InvalidParameterError
 
-__all__ = ["RSS", "Bearing", "Elevation", "Modality", "Range", "default_modalities"]
+__all__ = [
+    "RSS",
+    "Bearing",
+    "Elevation",
+    "Modality",
+    "Range",
+    "default_modalities",
+    "norm",
+    "unit",
+]
 
 _LN10 = float(np.log(10.0))
+
+# Squared distances are safe between these (no overflow, no subnormal).
+_SAFE = (1e-150, 1e150)
+
+
+def _split(diff: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(u, d)``: ``u = diff / d`` (unit vectors) and ``d = |diff|`` over the last axis.
+
+    Rows whose squared norm is safe go directly; the others are first divided
+    by a power of two near their largest entry (exact, also for subnormal
+    entries), so ``u`` is a unit vector to rounding and ``d`` neither
+    overflows nor underflows. Zero rows give ``u = nan`` (0 / 0).
+    """
+    with np.errstate(over="ignore", under="ignore"):
+        d = np.sqrt(np.add.reduce(diff * diff, axis=-1))
+    bad = ~((d > _SAFE[0]) & (d < _SAFE[1]))
+    # 0 / 0 at coincident points: nan; x / 0 of an underflowed row: replaced below
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if not np.any(bad):
+            return diff / d[..., None], d
+        rows = np.reshape(diff[bad] if d.ndim else diff, (-1, diff.shape[-1]))
+        top = np.max(np.abs(rows), axis=-1, keepdims=True)
+        e = np.where(np.isfinite(top) & (top > 0), np.frexp(top)[1], 0)
+        with np.errstate(under="ignore", over="ignore"):  # |diff| > 1.8e308: inf
+            scaled = np.ldexp(rows, -e)
+            ds = np.sqrt(np.add.reduce(scaled * scaled, axis=-1))
+            fixed = np.ldexp(ds, e[:, 0])
+        if d.ndim == 0:
+            return (scaled / ds[:, None])[0], fixed[0]
+        u = diff / d[..., None]
+        u[bad] = scaled / ds[:, None]
+    d[bad] = fixed
+    return u, d
+
+
+def norm(diff: ArrayLike) -> NDArray[np.float64]:
+    """Euclidean norm over the last axis, without intermediate overflow or underflow.
+
+    ``sqrt(sum(diff**2))`` (as :func:`numpy.linalg.norm` computes it) where
+    that is safe, and otherwise the same on ``diff`` divided by a power of two
+    near its largest entry, times that power: positions 1e300 m apart have a
+    distance, not ``inf``, positions 1e-300 m apart are not at distance 0, and
+    ``norm(2**k diff) == 2**k norm(diff)`` exactly.
+
+    Examples
+    --------
+    >>> norm(np.array([[3e300, 4e300], [3.0, 4.0]])).tolist()
+    [5e+300, 5.0]
+    >>> bool(norm(2.0**-1000 * np.array([3.0, 4.0])) == 5.0 * 2.0**-1000)
+    True
+    """
+    return _split(np.asarray(diff, dtype=float))[1]
+
+
+def unit(diff: ArrayLike) -> NDArray[np.float64]:
+    """``diff / |diff|`` over the last axis: unit vectors at any scale (nan for a zero row).
+
+    Examples
+    --------
+    >>> unit(np.array([[0.0, 5e-324], [3e300, 4e300]])).tolist()
+    [[0.0, 1.0], [0.6, 0.8]]
+    """
+    return _split(np.asarray(diff, dtype=float))[0]
 
 
 @dataclass(frozen=True)
@@ -66,7 +147,7 @@ class Modality:
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Links where f is not differentiable (coincident nodes by default)."""
-        return ~(np.linalg.norm(diff, axis=-1) > 0)
+        return ~(norm(diff) > 0)
 
 
 @dataclass(frozen=True)
@@ -76,11 +157,10 @@ class Range(Modality):
     name: ClassVar[str] = "range"
 
     def value(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
-        return np.linalg.norm(np.asarray(diff, dtype=float), axis=-1)
+        return norm(diff)
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
-        diff = np.asarray(diff, dtype=float)
-        return diff / np.linalg.norm(diff, axis=-1, keepdims=True)
+        return unit(diff)
 
 
 @dataclass(frozen=True)
@@ -100,14 +180,16 @@ class Bearing(Modality):
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = np.asarray(diff, dtype=float)
-        rho2 = diff[..., 0] ** 2 + diff[..., 1] ** 2
+        u, rho = _split(diff[..., :2])  # the horizontal direction and distance
         grad = np.zeros_like(diff)
-        grad[..., 0] = -diff[..., 1] / rho2
-        grad[..., 1] = diff[..., 0] / rho2
+        with np.errstate(over="ignore", invalid="ignore"):  # +-inf beyond the range; nan at 0
+            grad[..., 0] = -u[..., 1] / rho
+            grad[..., 1] = u[..., 0] / rho
         return grad
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
-        return ~(np.hypot(diff[..., 0], diff[..., 1]) > 0)
+        with np.errstate(over="ignore"):  # inf > 0: not degenerate
+            return ~(np.hypot(diff[..., 0], diff[..., 1]) > 0)
 
 
 @dataclass(frozen=True)
@@ -122,20 +204,23 @@ class Elevation(Modality):
 
     def value(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = _require_3d(np.asarray(diff, dtype=float))
-        return np.arctan2(diff[..., 2], np.hypot(diff[..., 0], diff[..., 1]))
+        return np.arctan2(diff[..., 2], norm(diff[..., :2]))
 
     def gradient(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         diff = _require_3d(np.asarray(diff, dtype=float))
-        rho = np.hypot(diff[..., 0], diff[..., 1])
-        d2 = rho**2 + diff[..., 2] ** 2
+        h = _split(diff[..., :2])[0]  # the horizontal direction
+        v, d = _split(diff)  # line-of-sight direction and distance
+        cos_el = np.hypot(v[..., 0], v[..., 1])
         grad = np.empty_like(diff)
-        grad[..., 0] = -diff[..., 2] * diff[..., 0] / (rho * d2)
-        grad[..., 1] = -diff[..., 2] * diff[..., 1] / (rho * d2)
-        grad[..., 2] = rho / d2
+        with np.errstate(over="ignore", invalid="ignore"):  # +-inf beyond the range; nan at 0
+            grad[..., 0] = -(v[..., 2] * h[..., 0]) / d
+            grad[..., 1] = -(v[..., 2] * h[..., 1]) / d
+            grad[..., 2] = cos_el / d
         return grad
 
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
-        return ~(np.hypot(diff[..., 0], diff[..., 1]) > 0)
+        with np.errstate(over="ignore"):  # inf > 0: not degenerate
+            return ~(np.hypot(diff[..., 0], diff[..., 1]) > 0)
 
 
 @dataclass(frozen=True)
@@ -151,19 +236,23 @@ class RSS(Modality):
     edge_params: ClassVar[dict[str, float]] = {"path_loss_exponent": 2.0}
     p0: float = 0.0
 
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "p0", real("RSS: p0", self.p0, unit="dB"))
+
     def value(
         self, diff: ArrayLike, path_loss_exponent: ArrayLike = 2.0, **params: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        d = np.linalg.norm(np.asarray(diff, dtype=float), axis=-1)
-        return self.p0 - 10.0 * np.asarray(path_loss_exponent, dtype=float) * np.log10(d)
+        d = norm(diff)
+        with np.errstate(divide="ignore"):  # +inf at d = 0
+            return self.p0 - 10.0 * np.asarray(path_loss_exponent, dtype=float) * np.log10(d)
 
     def gradient(
         self, diff: ArrayLike, path_loss_exponent: ArrayLike = 2.0, **params: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        diff = np.asarray(diff, dtype=float)
         n_p = np.asarray(path_loss_exponent, dtype=float)
-        d2 = np.sum(diff**2, axis=-1)
-        return (-10.0 / _LN10) * (n_p / d2)[..., None] * diff
+        u, d = _split(np.asarray(diff, dtype=float))
+        with np.errstate(over="ignore", invalid="ignore"):  # +-inf beyond the range; nan at 0
+            return (-10.0 / _LN10) * n_p[..., None] * (u / d[..., None])
 
 
 def _require_3d(diff: NDArray[np.float64]) -> NDArray[np.float64]:

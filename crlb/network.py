@@ -332,7 +332,16 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
                 param="modality",
             )
 
-    diff = P[first] - P[second]
+    with np.errstate(over="ignore"):  # refused just below: endpoints beyond 1.8e308 m apart
+        diff = P[first] - P[second]
+    far = np.flatnonzero(~np.isfinite(diff).all(axis=1))
+    if far.size:
+        e = labels[int(far[0])]
+        raise InvalidNetworkError(
+            f"edge {e!r}: the endpoints are more than 1.8e308 m apart (their difference "
+            "overflows); express positions in another unit",
+            edge=e,
+        )
     box = _torus_box(G, P.shape[1])
     if box is not None:
         in_plane = agent_index[second] >= 0
@@ -484,6 +493,9 @@ def random_network(
     >>> len(agents(G)), len(anchors(G))
     (20, 4)
     """
+    integer("dim", dim)  # an int (not an array, a float or a bool), checked against 2, 3 below
+    if not isinstance(torus, (bool, np.bool_)):
+        raise InvalidParameterError(f"torus must be true or false, got {torus!r}", param="torus")
     n_agents = integer("n_agents", n_agents, minimum=1)
     n_anchors = integer("n_anchors", n_anchors, minimum=0)
     if dim not in (2, 3):
