@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -13,6 +14,8 @@ from crlb.scaling import Field, agent_increment, new_agent_gain
 A = math.sqrt(1e4 / 3)
 L_SHAPE = Field.polygon([(0, 0), (2 * A, 0), (2 * A, A), (A, A), (A, 2 * A), (0, 2 * A)])
 Z = 4.0
+FULL = bool(os.environ.get("CRLB_FULL"))
+N_MC = 200_000 if FULL else 60_000  # new agents of the Monte Carlo (CI: its small size)
 
 
 def _monte_carlo(P, Q, R, f, n, rng):
@@ -32,6 +35,7 @@ def _monte_carlo(P, Q, R, f, n, rng):
     return mean, np.sqrt(np.maximum(acc2 / n - mean**2, 0.0) / n)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "field, R",
     [
@@ -42,11 +46,12 @@ def _monte_carlo(P, Q, R, f, n, rng):
     ],
 )
 def test_against_monte_carlo(field, R):
-    """Every entry within 4 s.e. (plus the rule's ~5e-4 relative error) of 2 10^5 new agents."""
+    """Every entry within 4 s.e. (plus the rule's ~5e-4 relative error) of N_MC new agents
+    (2 10^5 with CRLB_FULL=1, 6 10^4 in CI)."""
     rng = np.random.default_rng(4)
     P, Q = field.sample(rng, 8), field.sample(rng, 3)
     G = agent_increment(P, Q, R, field)
-    mean, se = _monte_carlo(P, Q, R, field, 200_000, rng)
+    mean, se = _monte_carlo(P, Q, R, field, N_MC, rng)
     scale = np.abs(G).max()
     assert np.all(np.abs(G - mean) <= Z * se + 1e-3 * scale)
 
