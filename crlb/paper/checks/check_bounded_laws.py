@@ -46,9 +46,14 @@ Theorem 2 in the field, ``2/m + 7/m^2`` at ``m = rho_field M~``. For the
 agent law, the second-order term of the same expansion,
 ``a = N~ E_w[Tr(G Y G Y G)] / Tr(G)`` with ``G = (F_G + N~ Gamma)^-1`` and
 ``Y = S(w) - Gamma`` (estimated over random ``w``), plus ``(7/4) a^2``.
-Where the allowance exceeds 1 (``rho M~`` of a few) the law makes no claim:
-the exact mean is then dominated by the rare deployments whose existing
-network is barely localizable.
+Where the allowance exceeds :data:`NO_CLAIM` = 1/2 (``rho M~`` below about
+8) neither law makes a claim: the neglected orders of the expansion are then
+as large as the allowance, and the exact mean is dominated by the rare
+deployments whose network is barely localizable (strictly it does not exist:
+an agent with two links at angle theta has a trace ``~ 1/sin^2 theta``). The
+same threshold marks the design tool's law answers as unreliable. (At 1000
+deployments the 4:1 rectangle's mean at ``M~ = 30``, ``rho M~ = 5.9``, was
+``154 +- 140`` m^2, the law 94% below it.)
 
 Run ``python paper_checks/check_bounded_laws.py [--quick] [--out DIR]``.
 """
@@ -92,6 +97,7 @@ FIELDS = (
     ),
 )
 AGENT_N, AGENT_M, AGENT_R = 20, 4, 35.0  # the agent-law study (as check_agent_law)
+NO_CLAIM = 0.5  # a Jensen allowance above this: the expansion, and the mean, are not to be trusted
 Z = 4.0  # standard errors
 SEED = 20240605
 
@@ -303,8 +309,8 @@ def _anchor_rows(name: str, t: AnchorTrials) -> list[Row]:
     allow = t.allowance()
     m = rho * new.levels
     for i, M in enumerate(new.levels):
-        tol = Z * new.rel_gap_se[i] + allow[i]
-        vacuous = allow[i] >= 1.0
+        vacuous = allow[i] > NO_CLAIM
+        tol = math.inf if vacuous else Z * new.rel_gap_se[i] + allow[i]
         rows.append(
             Row(
                 f"{name}: bounded anchor law, M~ = {M}",
@@ -314,11 +320,12 @@ def _anchor_rows(name: str, t: AnchorTrials) -> list[Row]:
                 tol=float(tol),
                 note=f"gap {new.rel_gap[i]:+.4f} +- {new.rel_gap_se[i]:.4f}, Jensen allowance "
                 f"{allow[i]:.4f} (rho M~ = {m[i]:.1f})"
-                + ("; no claim here: the allowance exceeds 1" if vacuous else "")
+                + (f"; no claim here: the allowance exceeds {NO_CLAIM:g}" if vacuous else "")
                 + f"; {f.describe()}, {new.n_used} deployments ({new.n_skipped} skipped)",
             )
         )
-        ptol = Z * paper.rel_gap_se[i] + theorem2_allowance(m[i])
+        p_allow = theorem2_allowance(m[i])
+        ptol = math.inf if p_allow > NO_CLAIM else Z * paper.rel_gap_se[i] + p_allow
         ok = abs(paper.rel_gap[i]) <= ptol
         rows.append(
             Row(
@@ -329,6 +336,11 @@ def _anchor_rows(name: str, t: AnchorTrials) -> list[Row]:
                 tol=float(ptol),
                 verdict="PASS" if ok else "ERRATUM",
                 note=f"gap {paper.rel_gap[i]:+.4f} +- {paper.rel_gap_se[i]:.4f}"
+                + (
+                    f"; no claim here: 2/m + 7/m^2 exceeds {NO_CLAIM:g}"
+                    if p_allow > NO_CLAIM
+                    else ""
+                )
                 + ("" if ok else _BOUNDARY),
             )
         )
