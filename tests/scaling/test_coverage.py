@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -24,6 +25,7 @@ from tests.fuzz._profile import fuzz_settings
 A = math.sqrt(1e4 / 3)
 L_SHAPE = Field.polygon([(0, 0), (2 * A, 0), (2 * A, A), (A, A), (A, 2 * A), (0, 2 * A)])
 Z = 4.0  # standard errors
+FULL = bool(os.environ.get("CRLB_FULL"))  # full Monte Carlo sizes; CI runs them at 1/4
 
 
 def test_disk_inside_is_pi_r2_over_a_half_identity():
@@ -55,19 +57,20 @@ def test_infinite_radius_is_the_whole_field():
     np.testing.assert_allclose(m, m2, rtol=1e-12, atol=1e-14)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "field, R",
     [(Field.square(100.0), 30.0), (Field.rectangle(200.0, 50.0), 45.0), (L_SHAPE, 60.0)],
 )
 def test_moments_against_monte_carlo(field, R):
-    """Every moment within 4 standard errors of 10^6 uniform anchors (seeded; 63 comparisons,
-    so a 4-s.e. miss by chance has probability ~ 0.004)."""
+    """Every moment within 4 standard errors of 10^6 uniform anchors (2.5 10^5 in CI; seeded;
+    63 comparisons, so a 4-s.e. miss by chance has probability ~ 0.004)."""
     rng = np.random.default_rng(11)
     U = field.sample(rng, 6)
     if field is L_SHAPE:  # include the reflex corner and points near it
         U = np.concatenate([U, [[A, A], [A - 1.0, A - 1.0], [0.5, 0.5]]])
     m = coverage_moments(U, R, field)
-    n = 1_000_000
+    n = 1_000_000 if FULL else 250_000
     X = field.sample(rng, n)
     for k, u in enumerate(U):
         d = X - u
@@ -78,6 +81,7 @@ def test_moments_against_monte_carlo(field, R):
             assert abs(m[k, j] - v.mean()) <= Z * v.std() / math.sqrt(n) + 1e-12, (k, j)
 
 
+@pytest.mark.slow
 def test_rho_field_closed_forms_and_monte_carlo():
     sq_poly = Field.polygon([(0, 0), (100, 0), (100, 100), (0, 100)])
     for R in (10.0, 30.0, 60.0, 120.0):
@@ -86,7 +90,7 @@ def test_rho_field_closed_forms_and_monte_carlo():
     assert rho_field(30.0, Field.torus(100.0)) == rho_torus(30.0, 100.0)
     rng = np.random.default_rng(3)
     f = Field.rectangle(200.0, 50.0)
-    n = 2_000_000
+    n = 2_000_000 if FULL else 500_000
     close = np.hypot(*(f.sample(rng, n) - f.sample(rng, n)).T) <= 30.0
     se = close.std() / math.sqrt(n)
     assert abs(rho_field(30.0, f) - close.mean()) <= Z * se
