@@ -52,6 +52,7 @@ from ._pencil import (
 )
 
 if TYPE_CHECKING:
+    from ._city import DEPLOYMENT_TASK_PARAMETERS, deployment_bounds_task
     from ._deployments import add_blocks, geometry_matrices, link_blocks, uniform_deployments
     from ._increment import agent_increment
     from ._study import (
@@ -73,6 +74,7 @@ if TYPE_CHECKING:
     )
 
 __all__ = [
+    "DEPLOYMENT_TASK_PARAMETERS",
     "LAW_TASK_VERSION",
     "AgentLaw",
     "AgentTrials",
@@ -101,6 +103,7 @@ __all__ = [
     "bounded_anchor_law",
     "bounded_anchor_task",
     "coverage_moments",
+    "deployment_bounds_task",
     "geometry_matrices",
     "is_information_matrix",
     "jensen_terms",
@@ -120,6 +123,7 @@ __all__ = [
 
 # the compiled Monte Carlo kernels load on first use, so that `import crlb` stays light
 _MODULES = {
+    "._city": ("DEPLOYMENT_TASK_PARAMETERS", "deployment_bounds_task"),
     "._deployments": ("add_blocks", "geometry_matrices", "link_blocks", "uniform_deployments"),
     "._traces": ("positions_traces", "trace_inverse"),
     "._increment": ("agent_increment",),
