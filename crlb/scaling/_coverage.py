@@ -170,7 +170,7 @@ def _arc_integrals(lo, hi, R: float, k: int):
 
 
 def coverage_moments(agents: ArrayLike, radius: float, field: Field) -> NDArray[np.float64]:
-    r"""Fourier moments of the coverage region ``A ∩ B(u, R)`` seen from each agent, over |A|.
+    r"""Fourier moments of the coverage region ``A ∩ B(u, R)`` seen from each agent, over ``|A|``.
 
     Parameters
     ----------

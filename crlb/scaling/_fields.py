@@ -175,7 +175,7 @@ class Field:
 
     @property
     def area(self) -> float:
-        """Area |A| [m^2] (shoelace formula)."""
+        """Area ``|A|`` [m^2] (shoelace formula)."""
         x, y = self.vertices[:, 0], self.vertices[:, 1]
         return float(0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
 
