@@ -4,9 +4,10 @@ Claim shown: in a square, a 4:1 rectangle and an L shape (same area), the law
 ``(1/g) Tr((F_G + M~ D)^-1)`` with ``D = blockdiag(Phi(u_k))`` (what a random
 anchor gives each agent in that field) has a gap to the exact mean that
 shrinks like ``1/(rho M~)``, within its Jensen allowance, while Theorem 2
-(with the field's mean link probability ``rho_field``) stays 10-20% off.
-Top: exact mean (+-2 s.e.) and both laws; bottom: relative gaps, with the
-allowance of the bounded law shaded. Inset: the field and one deployment.
+(with the field's mean link probability ``rho_field``) tends to a constant
+7-10% below the exact mean (15-18% at ``M~ = 100``). Top: exact mean
+(+-2 s.e.) and both laws; bottom: relative gaps, with the allowance of the
+bounded law shaded. Inset: the field and its ``rho_field``.
 Parameters as in ``paper_checks/check_bounded_laws.py`` (N = 20, M = 6, R = 30 m).
 
 Run ``python figures/fig_bounded_laws.py OUT_DIR [--quick]``.
