@@ -24,6 +24,10 @@ over ``j``, the diagonal blocks, to which :func:`add_diagonal_blocks` adds the
 terms of the links to anchors. The sparse path scatters the same products
 straight into CSR arrays.
 
+Quantized RSS and proximity links (:mod:`crlb.quantized`) are the exception
+to ``F = g F_G``: their scalar information ``I(d)`` depends on the link's
+length, and :func:`link_weights` puts it where ``g`` would be.
+
 Range: before assembly, every link's information ``w |grad f|^2`` must be 0
 or a normal float (in ``[2.2e-308, 1.8e308]``), and after it every entry of
 ``F`` finite; otherwise :class:`~crlb.errors.InvalidNetworkError` names the
@@ -345,22 +349,49 @@ def geometry_matrix(
     return assemble(links, grads, weights, sparse=sparse)
 
 
-def link_weights(links: Links, noise) -> NDArray[np.float64]:
-    """g of each link's noise model, from one model or a dict {link_class: model}."""
+def link_weights(
+    links: Links, noise, modalities: Mapping[str, Modality] | None = None
+) -> NDArray[np.float64]:
+    """Each link's scalar information: g of its noise model (one model, or {link_class: model}).
+
+    Links of a non-separable modality (``Modality.separable`` False:
+    ``"qrss"``, ``"proximity"``) get their model's own information instead
+    (:meth:`~crlb.measurements.Modality.information`, which depends on the
+    link's length); no noise model is applied to them, and a link class with
+    only such links needs none.
+    """
     from .information import fisher_information
 
+    registry = (
+        default_modalities() if modalities is None else {**default_modalities(), **modalities}
+    )
+    own = [j for j, name in enumerate(links.modality_names) if not registry[name].separable]
+    quantized = np.isin(links.modality_code, own) if own else None
     if isinstance(noise, Mapping):
         g_class = []
         for j, name in enumerate(links.class_names):
+            members = links.class_code == j
+            if quantized is not None and not np.any(members & ~quantized):
+                g_class.append(np.nan)  # no link of the class uses a noise model
+                continue
             if name not in noise:
-                e = links.edges[int(np.flatnonzero(links.class_code == j)[0])]
+                e = links.edges[int(np.flatnonzero(members)[0])]
                 raise InvalidNetworkError(
                     f"link_class {name!r} (e.g. edge {e!r}) has no noise model; "
                     f"noise models are given for: {', '.join(map(repr, noise))}"
                 )
             g_class.append(fisher_information(noise[name]))
-        return np.asarray(g_class, dtype=float)[links.class_code]
-    return np.full(len(links.k), fisher_information(noise))
+        weights = np.asarray(g_class, dtype=float)[links.class_code]
+    elif quantized is not None and quantized.all():
+        weights = np.full(len(links.k), np.nan)
+    else:
+        weights = np.full(len(links.k), fisher_information(noise))
+    for j in own:
+        sel = links.modality_code == j
+        model = registry[links.modality_names[j]]
+        kwargs = {p: links.params[p][sel] for p in (*model.edge_params, *model.edge_lists)}
+        weights[sel] = model.information(links.diff[sel], **kwargs)
+    return weights
 
 
 def fisher_matrix(
@@ -380,6 +411,10 @@ def fisher_matrix(
         One model for every link, or ``{link_class: model}`` (the paper's
         ``F = g_veh F_G^veh + g_sat F_G^sat``). Models are those of
         :mod:`crlb.noise`; ``g`` comes from :func:`crlb.fisher_information`.
+        Not applied to quantized-RSS and proximity links, whose information
+        is their own (:mod:`crlb.quantized`; ``F = g F_G`` does not hold for
+        them): a class with only such links needs no model, and ``noise``
+        may be None when every link is one.
     modalities : dict, optional
         Extra or replacement measurement models.
     sparse : bool
@@ -431,5 +466,8 @@ def links_fisher(
 ) -> NDArray[np.float64] | sp.csr_array:
     """:func:`fisher_matrix` of already extracted links (for callers that also need the links)."""
     return assemble(
-        links, link_gradients(links, modalities), link_weights(links, noise), sparse=sparse
+        links,
+        link_gradients(links, modalities),
+        link_weights(links, noise, modalities),
+        sparse=sparse,
     )

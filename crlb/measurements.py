@@ -13,7 +13,15 @@ modality        f(diff)                                     unit of f
 ``bearing``     ``atan2(diff_y, diff_x)`` (azimuth)         rad
 ``elevation``   ``atan2(diff_z, hypot(diff_x, diff_y))``    rad
 ``rss``         ``P0 - 10 n_p log10 ||diff||``              dB
+``qrss``        the level of the RSS among thresholds       (a level)
+``proximity``   whether the RSS exceeds a threshold         (0 or 1)
 ==============  ==========================================  ===========
+
+``qrss`` and ``proximity`` (:class:`QuantizedRSS`, :class:`Proximity`) are
+not additive-noise models: their information depends on the distance through
+the quantizer (:mod:`crlb.quantized`), so ``F = g F_G`` does not hold for
+them and no noise model is applied to them (``separable = False``, their
+:meth:`Modality.information` gives each link's scalar information).
 
 The Fisher matrix only uses the outer product of the gradient, so the sign
 convention of ``diff`` (k minus m or m minus k) does not matter.
@@ -38,21 +46,27 @@ array([[-0.16,  0.12]])
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.nodelink import edge_number
+from crlb._lib.quote import quote
 from crlb._lib.validate import real
 
-from .errors import InvalidParameterError
+from .errors import InvalidNetworkError, InvalidParameterError
+from .quantized import quantized_information
 
 __all__ = [
     "RSS",
     "Bearing",
     "Elevation",
     "Modality",
+    "Proximity",
+    "QuantizedRSS",
     "Range",
     "default_modalities",
     "norm",
@@ -130,12 +144,23 @@ class Modality:
     """Base class: a measurement function of the position difference.
 
     Subclasses define :meth:`value` and :meth:`gradient`. ``edge_params`` maps
-    the names of per-edge attributes the model reads to their defaults; the
-    network extraction passes them as keyword arrays of shape ``(L,)``.
+    the names of per-edge numeric attributes the model reads to their
+    defaults (``None``: the attribute is required); ``edge_lists`` names
+    per-edge attributes that are lists of numbers. The network extraction
+    reads both with :meth:`edge_values` and passes them as keyword arrays of
+    shape ``(L,)`` (lists: ``(L, K)``, NaN-padded).
+
+    ``separable`` is True for the additive-noise models, whose link
+    information is ``g |grad f|^2`` with ``g`` from the link's noise model
+    (Theorem 1). A model with ``separable = False`` has no noise model: its
+    :meth:`information` gives each link's scalar information, which
+    multiplies the gradient's outer product instead of ``g``.
     """
 
     name: ClassVar[str] = ""
-    edge_params: ClassVar[dict[str, float]] = {}
+    edge_params: ClassVar[dict[str, float | None]] = {}
+    edge_lists: ClassVar[tuple[str, ...]] = ()
+    separable: ClassVar[bool] = True
 
     def value(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
         """``f(diff)`` for differences of shape ``(L, D)``: shape ``(L,)``."""
@@ -145,9 +170,89 @@ class Modality:
         """The gradient of ``f`` with respect to ``x_k``, shape ``(L, D)``."""
         raise NotImplementedError
 
+    def information(self, diff: ArrayLike, **params: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Each link's scalar information (``separable = False`` models only), shape ``(L,)``."""
+        raise NotImplementedError(f"the {self.name} modality is separable: F = g F_G")
+
     def degenerate(self, diff: NDArray[np.float64]) -> NDArray[np.bool_]:
         """Links where f is not differentiable (coincident nodes by default)."""
         return ~(norm(diff) > 0)
+
+    def edge_values(
+        self, datas: Sequence[Mapping], sel: NDArray[np.intp], labels: Sequence
+    ) -> dict[str, NDArray[np.float64]]:
+        """The per-edge parameters of links ``sel``: name -> array with ``len(sel)`` rows.
+
+        Parameters
+        ----------
+        datas : sequence of dict
+            Edge attribute dicts of all links.
+        sel : ndarray of int
+            The links of this modality.
+        labels : sequence
+            Edge labels of all links, for messages.
+
+        Returns
+        -------
+        dict of str to ndarray
+            Each of ``edge_params`` (shape ``(len(sel),)``, the default where
+            an edge has none) and of ``edge_lists`` (shape ``(len(sel), K)``,
+            rows padded with NaN to the longest list).
+
+        Raises
+        ------
+        InvalidNetworkError
+            A value breaks the type rule for numbers (finite, not a bool or a
+            string), or a required attribute is missing; names the edge.
+        """
+        out = {
+            name: np.array([_edge_float(self, datas[i], name, default, labels[i]) for i in sel])
+            for name, default in self.edge_params.items()
+        }
+        for name in self.edge_lists:
+            rows = [_edge_list(self, datas[i], name, labels[i]) for i in sel]
+            width = max(map(len, rows), default=0)
+            arr = np.full((len(rows), width), np.nan)
+            for r, row in enumerate(rows):
+                arr[r, : len(row)] = row
+            out[name] = arr
+        return out
+
+
+def _edge_float(model: Modality, data: Mapping, name: str, default: float | None, label) -> float:
+    if default is None and name not in data:
+        raise InvalidNetworkError(
+            f"edge {label!r}: a {model.name} link needs a {name!r} attribute",
+            edge=label,
+            param=name,
+        )
+    try:
+        return edge_number(name, data.get(name, default))
+    except InvalidNetworkError as exc:
+        raise InvalidNetworkError(f"edge {label!r}: {exc}", edge=label, param=name) from None
+
+
+def _edge_list(model: Modality, data: Mapping, name: str, label) -> list[float]:
+    value = data.get(name)
+    if value is None:
+        raise InvalidNetworkError(
+            f"edge {label!r}: a {model.name} link needs a {name!r} attribute (a list of numbers)",
+            edge=label,
+            param=name,
+        )
+    items: Any = value.tolist() if isinstance(value, np.ndarray) and value.ndim == 1 else value
+    if not isinstance(items, (list, tuple)):
+        raise InvalidNetworkError(
+            f"edge {label!r}: {name} must be a list of numbers, got {quote(value)}",
+            edge=label,
+            param=name,
+        )
+    try:
+        return [edge_number(name, x) for x in items]
+    except InvalidNetworkError as exc:
+        raise InvalidNetworkError(
+            f"edge {label!r}: {exc} (in {quote(value)})", edge=label, param=name
+        ) from None
 
 
 @dataclass(frozen=True)
@@ -255,6 +360,173 @@ class RSS(Modality):
             return (-10.0 / _LN10) * n_p[..., None] * (u / d[..., None])
 
 
+@dataclass(frozen=True)
+class QuantizedRSS(Modality):
+    """RSS quantized to levels: the link reports which level its received power falls in.
+
+    Log-normal shadowing, ``P = p0 - 10 n_p log10 d + N(0, sigma_db^2)`` [dB],
+    observed only through its level among increasing ``thresholds``
+    (Patwari and Hero, 2003; :mod:`crlb.quantized`). Per-edge attributes:
+
+    ``thresholds`` (required)
+        Strictly increasing finite numbers [dB], at least one; equal
+        thresholds (a level that can never occur) are refused.
+    ``sigma_db`` (default 6.0)
+        Shadowing standard deviation [dB], positive. 6 dB sits inside the
+        4 to 12 dB reported for indoor and urban shadowing (Rappaport,
+        *Wireless Communications*, ch. 4) and near Patwari et al.'s measured
+        3.9 dB scaled up for less benign sites; give the measured value.
+    ``path_loss_exponent`` (default 2.0)
+        ``n_p``, as for :class:`RSS`.
+    ``p0`` (default 0.0)
+        Mean received power at 1 m [dB]; with the default the thresholds are
+        relative to it.
+
+    The link's information is ``I(d) grad mu grad mu^T``
+    (:func:`crlb.quantized.quantized_information` times the :class:`RSS`
+    gradient). ``I`` depends on the distance through the quantizer, so the
+    separation ``F = g F_G`` (Theorem 1) does not hold: no noise model is
+    applied to these links (the ``noise`` argument of
+    :func:`crlb.fisher_matrix` is not used for them). :meth:`value` is the
+    mean power ``mu(d)`` before quantization.
+
+    Examples
+    --------
+    >>> diff = np.array([[10.0, 0.0]])
+    >>> q = QuantizedRSS()
+    >>> q.value(diff, path_loss_exponent=np.array([2.0]), p0=np.array([0.0]))
+    array([-20.])
+    >>> info = q.information(diff, sigma_db=np.array([4.0]), path_loss_exponent=np.array([2.0]),
+    ...                      p0=np.array([0.0]), thresholds=np.array([[-20.0]]))
+    >>> bool(np.isclose(info[0], 2 / np.pi / 16))  # a threshold at the mean: 2/pi of 1/sigma^2
+    True
+    """
+
+    name: ClassVar[str] = "qrss"
+    edge_params: ClassVar[dict[str, float | None]] = {
+        "sigma_db": 6.0,
+        "path_loss_exponent": 2.0,
+        "p0": 0.0,
+    }
+    edge_lists: ClassVar[tuple[str, ...]] = ("thresholds",)
+    separable: ClassVar[bool] = False
+
+    def value(
+        self,
+        diff: ArrayLike,
+        path_loss_exponent: ArrayLike = 2.0,
+        p0: ArrayLike = 0.0,
+        **params: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        """Mean received power ``mu = p0 - 10 n_p log10 d`` [dB], shape ``(L,)``."""
+        d = norm(diff)
+        with np.errstate(divide="ignore"):  # +inf at d = 0
+            return np.asarray(p0, dtype=float) - 10.0 * np.asarray(
+                path_loss_exponent, dtype=float
+            ) * np.log10(d)
+
+    def gradient(
+        self, diff: ArrayLike, path_loss_exponent: ArrayLike = 2.0, **params: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """The gradient of ``mu``: that of :class:`RSS` [dB/m]."""
+        return RSS().gradient(diff, path_loss_exponent)
+
+    def levels(self, params: Mapping[str, NDArray[np.float64]]) -> NDArray[np.float64]:
+        """The thresholds of the links as an ``(L, K - 1)`` array [dB] (NaN-padded)."""
+        return np.asarray(params["thresholds"], dtype=float)
+
+    def information(
+        self,
+        diff: ArrayLike,
+        sigma_db: ArrayLike = 6.0,
+        path_loss_exponent: ArrayLike = 2.0,
+        p0: ArrayLike = 0.0,
+        **params: NDArray[np.float64],
+    ) -> NDArray[np.float64]:
+        """``I(d)`` of each link [1/dB^2] (:func:`crlb.quantized.quantized_information`)."""
+        mu = self.value(diff, path_loss_exponent, p0)
+        return quantized_information(mu, sigma_db, self.levels(params))
+
+    def edge_values(
+        self, datas: Sequence[Mapping], sel: NDArray[np.intp], labels: Sequence
+    ) -> dict[str, NDArray[np.float64]]:
+        """As :meth:`Modality.edge_values`; also refuses ``sigma_db <= 0`` and bad thresholds."""
+        out = super().edge_values(datas, sel, labels)
+        bad = np.flatnonzero(~(out["sigma_db"] > 0))
+        if bad.size:
+            e = labels[sel[bad[0]]]
+            raise InvalidNetworkError(
+                f"edge {e!r}: sigma_db must be > 0 [dB] (the shadowing standard deviation), "
+                f"got {out['sigma_db'][bad[0]]!r}",
+                edge=e,
+                param="sigma_db",
+            )
+        _check_thresholds(self, out, sel, labels)
+        return out
+
+
+def _check_thresholds(model: QuantizedRSS, out: dict, sel, labels) -> None:
+    """At least one threshold per link, strictly increasing (NaN is only padding here)."""
+    tau = model.levels(out)
+    count = np.sum(~np.isnan(tau), axis=1)
+    with np.errstate(invalid="ignore"):
+        step = np.diff(tau, axis=1)
+    # a padded row: NaN steps after its last threshold, which are fine
+    bad_step = np.isfinite(step) & ~(step > 0)
+    bad = np.flatnonzero((count == 0) | bad_step.any(axis=1))
+    if not bad.size:
+        return
+    r = int(bad[0])
+    e = labels[sel[r]]
+    given = tau[r, : count[r]].tolist()
+    if count[r] == 0:
+        problem = "needs at least one threshold [dB], got an empty list"
+    elif np.any(np.diff(given) == 0):
+        problem = (
+            f"thresholds must be strictly increasing [dB], got {given}: equal thresholds "
+            "leave a level that can never occur"
+        )
+    else:
+        problem = f"thresholds must be strictly increasing [dB], got {given}"
+    param = "threshold" if "threshold" in model.edge_params else "thresholds"
+    raise InvalidNetworkError(f"edge {e!r}: {problem}", edge=e, param=param)
+
+
+@dataclass(frozen=True)
+class Proximity(QuantizedRSS):
+    """Proximity: the pair detects each other when the received power reaches a threshold.
+
+    The binary case of :class:`QuantizedRSS` (one threshold, two levels),
+    with the edge attribute ``threshold`` [dB] (required) instead of
+    ``thresholds``; ``sigma_db``, ``path_loss_exponent`` and ``p0`` as there.
+    Its information is ``phi(b)^2 / (sigma_db^2 Phi(b) Phi(-b))`` with
+    ``b = (threshold - mu(d)) / sigma_db``: largest where the link is detected
+    half of the time, and not of the form ``g`` times geometry.
+
+    Examples
+    --------
+    >>> diff = np.array([[10.0, 0.0], [100.0, 0.0]])
+    >>> info = Proximity().information(diff, sigma_db=np.array([4.0, 4.0]),
+    ...                                path_loss_exponent=np.array([2.0, 2.0]),
+    ...                                p0=np.array([0.0, 0.0]), threshold=np.array([-20.0, -20.0]))
+    >>> (info * 16).round(4)  # at the threshold, and 20 dB (5 sigma) beyond it
+    array([0.6366, 0.    ])
+    """
+
+    name: ClassVar[str] = "proximity"
+    edge_params: ClassVar[dict[str, float | None]] = {
+        "sigma_db": 6.0,
+        "path_loss_exponent": 2.0,
+        "p0": 0.0,
+        "threshold": None,
+    }
+    edge_lists: ClassVar[tuple[str, ...]] = ()
+
+    def levels(self, params: Mapping[str, NDArray[np.float64]]) -> NDArray[np.float64]:
+        """The threshold of each link as an ``(L, 1)`` array [dB]."""
+        return np.asarray(params["threshold"], dtype=float)[:, None]
+
+
 def _require_3d(diff: NDArray[np.float64]) -> NDArray[np.float64]:
     if diff.shape[-1] != 3:
         raise InvalidParameterError(
@@ -265,4 +537,6 @@ def _require_3d(diff: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def default_modalities() -> dict[str, Modality]:
     """The modality registry used when none is passed: name -> model."""
-    return {m.name: m for m in (Range(), Bearing(), Elevation(), RSS())}
+    return {
+        m.name: m for m in (Range(), Bearing(), Elevation(), RSS(), QuantizedRSS(), Proximity())
+    }
