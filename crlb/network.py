@@ -22,9 +22,11 @@ Edge attributes
         Key of the link's noise model, a string (default ``"default"``), e.g. ``"veh"``
         and ``"sat"`` for the paper's ``F = g_veh F_G^veh + g_sat F_G^sat``.
     ``modality``
-        ``"range"`` (default), ``"bearing"``, ``"elevation"`` or ``"rss"``
-        (see :mod:`crlb.measurements`); ``path_loss_exponent`` (a finite
-        number) for RSS.
+        ``"range"`` (default), ``"bearing"``, ``"elevation"``, ``"rss"``,
+        ``"qrss"`` or ``"proximity"`` (see :mod:`crlb.measurements`);
+        ``path_loss_exponent`` (a finite number) for RSS. Quantized RSS and
+        proximity also read ``sigma_db``, ``p0`` and ``thresholds`` (a list)
+        or ``threshold`` [dB] (:class:`~crlb.measurements.QuantizedRSS`).
 
 Graph attribute
     ``torus``
@@ -79,7 +81,6 @@ from crlb._lib.jsonio import numpy_default
 from crlb._lib.nodelink import (
     MAX_COORDINATE,
     anchor_flag,
-    edge_number,
     graph_from_node_link,
     position,
     torus_sides,
@@ -364,9 +365,8 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
                 f"{name} measurement's direction is undefined",
                 edge=labels[bad[0]],
             )
-        for pname, default in model.edge_params.items():
-            arr = params.setdefault(pname, np.full(len(labels), np.nan))
-            arr[sel] = [_edge_float(datas[i], pname, default, labels[i]) for i in sel]
+        for pname, values in model.edge_values(datas, sel, labels).items():
+            params[pname] = _put_rows(params.get(pname), sel, values, len(labels))
 
     return Links(
         agents=tuple(n for n, a in zip(nodes, anchor_mask) if not a),
@@ -445,11 +445,17 @@ def _codes(values: list, what: str, labels) -> tuple[tuple, NDArray[np.intp]]:
     return names, np.fromiter(map(lookup.__getitem__, values), np.intp, len(values))
 
 
-def _edge_float(data: Mapping, name: str, default: float, label) -> float:
-    try:
-        return edge_number(name, data.get(name, default))
-    except InvalidNetworkError as exc:
-        raise InvalidNetworkError(f"edge {label!r}: {exc}", edge=label, param=name) from None
+def _put_rows(arr, sel: NDArray[np.intp], values: NDArray[np.float64], n: int):
+    """``values`` put into rows ``sel`` of an (n, ...) array (NaN elsewhere), widened if needed."""
+    shape = (n, *values.shape[1:])
+    if arr is None:
+        arr = np.full(shape, np.nan)
+    elif arr.shape[1:] != values.shape[1:]:  # lists of two lengths: pad both with NaN
+        width = max(arr.shape[1], values.shape[1])
+        arr = np.pad(arr, ((0, 0), (0, width - arr.shape[1])), constant_values=np.nan)
+        values = np.pad(values, ((0, 0), (0, width - values.shape[1])), constant_values=np.nan)
+    arr[sel] = values
+    return arr
 
 
 def random_network(
