@@ -79,7 +79,8 @@ def test_elevation_needs_3d():
 
 
 def test_registry_names():
-    assert set(default_modalities()) == {"range", "bearing", "elevation", "rss"}
+    names = {"range", "bearing", "elevation", "rss", "qrss", "proximity"}
+    assert set(default_modalities()) == names
 
 
 # ----------------------------------------------- extreme magnitudes (issue 11, class 4)
