@@ -85,9 +85,10 @@ def _standardized_bounds(
             f"links, got shape {tau.shape}",
             param="thresholds",
         )
-    if not np.all(sigma > 0) or not np.all(np.isfinite(sigma)):
+    bad = ~((sigma > 0) & np.isfinite(sigma))
+    if bad.any():
         raise InvalidParameterError(
-            f"sigma_db must be positive and finite [dB], got {sigma[~(sigma > 0)][:1]}",
+            f"sigma_db must be positive and finite [dB], got {float(sigma[bad][0])!r}",
             param="sigma_db",
         )
     tau = np.where(np.isnan(tau), np.inf, tau)
