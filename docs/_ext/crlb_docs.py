@@ -35,6 +35,7 @@ API_MODULES = (
     "crlb.noise",
     "crlb.information",
     "crlb.measurements",
+    "crlb.quantized",
     "crlb.network",
     "crlb.fisher",
     "crlb.bounds",
