@@ -323,6 +323,9 @@ def geometry_matrix(
     -------
     ndarray or csr_array, shape (d N, d N)
         In the ordering ``[x_1..x_N, y_1..y_N(, z_1..z_N)]`` [1/m^2 for range].
+        For quantized-RSS and proximity links this is the geometry of their
+        mean power (unit information per link): their Fisher matrix is not a
+        multiple of it (:mod:`crlb.quantized`).
 
     Examples
     --------

@@ -91,11 +91,28 @@ def _standardized_bounds(
             f"sigma_db must be positive and finite [dB], got {float(sigma[bad][0])!r}",
             param="sigma_db",
         )
+    _check_rows(tau)
     tau = np.where(np.isnan(tau), np.inf, tau)
     with np.errstate(over="ignore"):
         b = (tau - mu[:, None]) / sigma[:, None]
     inf = np.full((mu.shape[0], 1), np.inf)
     return np.concatenate([-inf, b], axis=1), np.concatenate([b, inf], axis=1), sigma
+
+
+def _check_rows(tau: NDArray[np.float64]) -> None:
+    """Each row: finite, strictly increasing thresholds, then only NaN padding (at least one)."""
+    pad = np.isnan(tau)
+    with np.errstate(invalid="ignore"):
+        up = (np.diff(tau, axis=1) > 0) | pad[:, 1:]
+    ok = ~pad[:, 0] & ~np.isinf(tau).any(axis=1) & (~pad[:, :-1] | pad[:, 1:]).all(axis=1)
+    bad = np.flatnonzero(~(ok & up.all(axis=1)))
+    if bad.size:
+        r = int(bad[0])
+        raise InvalidParameterError(
+            "thresholds must be finite and strictly increasing along each row, at least one per "
+            f"row (NaN only as padding at the end) [dB], got row {r}: {tau[r].tolist()}",
+            param="thresholds",
+        )
 
 
 def _log_levels(
@@ -143,8 +160,9 @@ def level_probabilities(
     Raises
     ------
     InvalidParameterError
-        ``thresholds`` is not a 2-D array with one row per link, or a
-        ``sigma_db`` is not positive and finite.
+        ``thresholds`` is not a 2-D array with one row per link, a row is
+        not strictly increasing (or starts with padding, or holds an
+        infinity), or a ``sigma_db`` is not positive and finite.
 
     Examples
     --------
@@ -184,11 +202,6 @@ def quantized_information(
     ------
     InvalidParameterError
         As :func:`level_probabilities`.
-
-    Notes
-    -----
-    The thresholds are not checked for order here (the network reader
-    refuses thresholds that are not strictly increasing, naming the edge).
 
     Examples
     --------

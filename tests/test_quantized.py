@@ -145,3 +145,11 @@ def test_bad_arguments_are_refused():
         quantized_information([0.0], 0.0, [[0.0]])
     with pytest.raises(InvalidParameterError, match=r"sigma_db must be positive"):
         level_probabilities([0.0], np.inf, [[0.0]])
+
+
+def test_thresholds_out_of_order_are_refused():
+    for tau in ([[0.0, -1.0]], [[0.0, 0.0]], [[np.nan, 0.0]], [[-np.inf, 0.0]], [[0.0, np.inf]]):
+        with pytest.raises(InvalidParameterError, match=r"strictly increasing along each row"):
+            quantized_information([0.0], 1.0, tau)
+    # padding at the end is fine
+    assert quantized_information([0.0], 1.0, [[0.0, np.nan, np.nan]])[0] > 0

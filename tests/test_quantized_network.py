@@ -344,3 +344,17 @@ def test_node_link_file_with_a_bad_attribute_names_it(tmp_path, capsys):
     path.write_text(json.dumps(doc))
     code, _, err = run(capsys, "bound", str(path))
     assert code == 1 and "can never occur" in err and "Traceback" not in err
+
+
+def test_separable_modalities_keep_their_weights_bit_for_bit():
+    """The dispatch leaves g untouched on range, bearing and rss links, next to quantized ones."""
+    G = mixed_network()
+    G.add_edge("u", "d", modality="range", link_class="r")
+    G.add_edge("v", "a", modality="bearing", link_class="b")
+    G.add_edge("u", "c", key=None, modality="rss", link_class="s", path_loss_exponent=NP)
+    noise = {"r": crlb.Gaussian(0.3), "b": crlb.Gaussian(0.02), "s": crlb.Gaussian(SIGMA)}
+    links = crlb.network.extract_links(G)
+    w = crlb.fisher.link_weights(links, noise)
+    for name, model in noise.items():
+        sel = links.class_code == links.class_names.index(name)
+        assert np.all(w[sel] == crlb.fisher_information(model))
