@@ -48,6 +48,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from itertools import chain
 from typing import Any, ClassVar
 
 import numpy as np
@@ -205,18 +206,43 @@ class Modality:
             A value breaks the type rule for numbers (finite, not a bool or a
             string), or a required attribute is missing; names the edge.
         """
-        out = {
-            name: np.array([_edge_float(self, datas[i], name, default, labels[i]) for i in sel])
-            for name, default in self.edge_params.items()
-        }
+        out = {}
+        for name, default in self.edge_params.items():
+            values = [datas[i].get(name, default) for i in sel]
+            arr = _plain_numbers(values, set(map(type, values)))
+            if arr is None:  # something to refuse, or an unusual type: one by one, with the reason
+                arr = np.array([_edge_float(self, datas[i], name, default, labels[i]) for i in sel])
+            out[name] = arr
         for name in self.edge_lists:
-            rows = [_edge_list(self, datas[i], name, labels[i]) for i in sel]
-            width = max(map(len, rows), default=0)
-            arr = np.full((len(rows), width), np.nan)
-            for r, row in enumerate(rows):
-                arr[r, : len(row)] = row
+            values = [datas[i].get(name) for i in sel]
+            arr = None
+            if set(map(type, values)) <= {list, tuple} and len(set(map(len, values))) == 1:
+                arr = _plain_numbers(values, set(map(type, chain.from_iterable(values))))
+            if arr is None or arr.ndim != 2 or arr.shape[1] == 0:
+                rows = [_edge_list(self, datas[i], name, labels[i]) for i in sel]
+                arr = np.full((len(rows), max(map(len, rows), default=0)), np.nan)
+                for r, row in enumerate(rows):
+                    arr[r, : len(row)] = row
             out[name] = arr
         return out
+
+
+_PLAIN = {float, int, np.float64}  # numbers by the type rule, without a per-value check
+
+
+def _plain_numbers(values: list, kinds: set) -> NDArray[np.float64] | None:
+    """``values`` as a finite float array when every (nested) value is a plain number; else None.
+
+    The fast path of :meth:`Modality.edge_values`: bools, strings, None and
+    non-finite values fall through to the checks that name the edge.
+    """
+    if not kinds <= _PLAIN:
+        return None
+    try:
+        arr = np.array(values, dtype=float)
+    except (OverflowError, ValueError):  # an int beyond the float range
+        return None
+    return arr if np.all(np.isfinite(arr)) else None
 
 
 def _edge_float(model: Modality, data: Mapping, name: str, default: float | None, label) -> float:
