@@ -46,16 +46,13 @@ array([[-0.16,  0.12]])
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from itertools import chain
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from crlb._lib.nodelink import edge_number
-from crlb._lib.quote import quote
 from crlb._lib.validate import real
 
 from .errors import InvalidNetworkError, InvalidParameterError
@@ -180,14 +177,21 @@ class Modality:
         return ~(norm(diff) > 0)
 
     def edge_values(
-        self, datas: Sequence[Mapping], sel: NDArray[np.intp], labels: Sequence
+        self, read_number: Callable, read_list: Callable, sel: NDArray[np.intp], labels
     ) -> dict[str, NDArray[np.float64]]:
         """The per-edge parameters of links ``sel``: name -> array with ``len(sel)`` rows.
 
         Parameters
         ----------
-        datas : sequence of dict
-            Edge attribute dicts of all links.
+        read_number : callable
+            ``read_number(name, default, sel)``: the numeric attribute ``name``
+            of links ``sel`` (``default`` where an edge has none; NaN where a
+            required attribute, ``default=None``, is missing), checked by the
+            type rule for numbers, naming the edge.
+        read_list : callable
+            ``read_list(name, modality, sel)``: the list attribute ``name`` of
+            links ``sel`` as an array of shape ``(len(sel), K)`` padded with
+            NaN, checked likewise.
         sel : ndarray of int
             The links of this modality.
         labels : sequence
@@ -196,89 +200,29 @@ class Modality:
         Returns
         -------
         dict of str to ndarray
-            Each of ``edge_params`` (shape ``(len(sel),)``, the default where
-            an edge has none) and of ``edge_lists`` (shape ``(len(sel), K)``,
-            rows padded with NaN to the longest list).
+            Each of ``edge_params`` (shape ``(len(sel),)``) and ``edge_lists``
+            (shape ``(len(sel), K)``).
 
         Raises
         ------
         InvalidNetworkError
-            A value breaks the type rule for numbers (finite, not a bool or a
-            string), or a required attribute is missing; names the edge.
+            A required attribute is missing, or a reader refuses a value;
+            names the edge.
         """
         out = {}
         for name, default in self.edge_params.items():
-            values = [datas[i].get(name, default) for i in sel]
-            arr = _plain_numbers(values, set(map(type, values)))
-            if arr is None:  # something to refuse, or an unusual type: one by one, with the reason
-                arr = np.array([_edge_float(self, datas[i], name, default, labels[i]) for i in sel])
+            arr = np.asarray(read_number(name, default, sel), dtype=float)
+            if default is None and np.isnan(arr).any():
+                e = labels[sel[int(np.flatnonzero(np.isnan(arr))[0])]]
+                raise InvalidNetworkError(
+                    f"edge {e!r}: a {self.name} link needs a {name!r} attribute",
+                    edge=e,
+                    param=name,
+                )
             out[name] = arr
         for name in self.edge_lists:
-            values = [datas[i].get(name) for i in sel]
-            arr = None
-            if set(map(type, values)) <= {list, tuple} and len(set(map(len, values))) == 1:
-                arr = _plain_numbers(values, set(map(type, chain.from_iterable(values))))
-            if arr is None or arr.ndim != 2 or arr.shape[1] == 0:
-                rows = [_edge_list(self, datas[i], name, labels[i]) for i in sel]
-                arr = np.full((len(rows), max(map(len, rows), default=0)), np.nan)
-                for r, row in enumerate(rows):
-                    arr[r, : len(row)] = row
-            out[name] = arr
+            out[name] = read_list(name, self.name, sel)
         return out
-
-
-_PLAIN = {float, int, np.float64}  # numbers by the type rule, without a per-value check
-
-
-def _plain_numbers(values: list, kinds: set) -> NDArray[np.float64] | None:
-    """``values`` as a finite float array when every (nested) value is a plain number; else None.
-
-    The fast path of :meth:`Modality.edge_values`: bools, strings, None and
-    non-finite values fall through to the checks that name the edge.
-    """
-    if not kinds <= _PLAIN:
-        return None
-    try:
-        arr = np.array(values, dtype=float)
-    except (OverflowError, ValueError):  # an int beyond the float range
-        return None
-    return arr if np.all(np.isfinite(arr)) else None
-
-
-def _edge_float(model: Modality, data: Mapping, name: str, default: float | None, label) -> float:
-    if default is None and name not in data:
-        raise InvalidNetworkError(
-            f"edge {label!r}: a {model.name} link needs a {name!r} attribute",
-            edge=label,
-            param=name,
-        )
-    try:
-        return edge_number(name, data.get(name, default))
-    except InvalidNetworkError as exc:
-        raise InvalidNetworkError(f"edge {label!r}: {exc}", edge=label, param=name) from None
-
-
-def _edge_list(model: Modality, data: Mapping, name: str, label) -> list[float]:
-    value = data.get(name)
-    if value is None:
-        raise InvalidNetworkError(
-            f"edge {label!r}: a {model.name} link needs a {name!r} attribute (a list of numbers)",
-            edge=label,
-            param=name,
-        )
-    items: Any = value.tolist() if isinstance(value, np.ndarray) and value.ndim == 1 else value
-    if not isinstance(items, (list, tuple)):
-        raise InvalidNetworkError(
-            f"edge {label!r}: {name} must be a list of numbers, got {quote(value)}",
-            edge=label,
-            param=name,
-        )
-    try:
-        return [edge_number(name, x) for x in items]
-    except InvalidNetworkError as exc:
-        raise InvalidNetworkError(
-            f"edge {label!r}: {exc} (in {quote(value)})", edge=label, param=name
-        ) from None
 
 
 @dataclass(frozen=True)
@@ -474,10 +418,10 @@ class QuantizedRSS(Modality):
         return quantized_information(mu, sigma_db, self.levels(params))
 
     def edge_values(
-        self, datas: Sequence[Mapping], sel: NDArray[np.intp], labels: Sequence
+        self, read_number: Callable, read_list: Callable, sel: NDArray[np.intp], labels
     ) -> dict[str, NDArray[np.float64]]:
         """As :meth:`Modality.edge_values`; also refuses ``sigma_db <= 0`` and bad thresholds."""
-        out = super().edge_values(datas, sel, labels)
+        out = super().edge_values(read_number, read_list, sel, labels)
         bad = np.flatnonzero(~(out["sigma_db"] > 0))
         if bad.size:
             e = labels[sel[bad[0]]]
