@@ -13,15 +13,18 @@ bound, a cooperative particle filter and design tools.
 ((25,), True)
 """
 
+from . import motion  # noqa: F401  (crlb.motion.constant_velocity, ...: see mobile_bounds)
 from .arrays import ArrayNetwork, array_network, network_from_adjacency, radius_network
 from .bounds import PositionBounds, network_bounds, position_bounds
 from .errors import (
+    BandwidthSensitivityWarning,
     CrlbError,
     InvalidNetworkError,
     InvalidParameterError,
     IrregularDensityError,
     LawNotApplicableError,
     NoScipyEquivalentError,
+    NotIdentifiableError,
     NotLocalizableError,
     SweepError,
 )
@@ -37,7 +40,18 @@ from .mobile import (
     write_mobile,
 )
 from .network import agents, anchors, random_network, read_network, write_network
-from .noise import ExGaussian, Exponential, Gaussian, Mixture, NoiseModel, Uniform, los_nlos
+from .noise import (
+    ExGaussian,
+    Exponential,
+    Gaussian,
+    Mixture,
+    NoiseModel,
+    Uniform,
+    compare_noise_models,
+    fit_los_nlos,
+    from_scipy,
+    los_nlos,
+)
 from .scaling import (
     agent_law,
     agent_law_corollary,
@@ -53,6 +67,7 @@ __version__ = "0.2.0.dev0"
 __all__ = [
     "RSS",
     "ArrayNetwork",
+    "BandwidthSensitivityWarning",
     "Bearing",
     "CrlbError",
     "Elevation",
@@ -67,6 +82,7 @@ __all__ = [
     "MobileBounds",
     "NoScipyEquivalentError",
     "NoiseModel",
+    "NotIdentifiableError",
     "NotLocalizableError",
     "PositionBounds",
     "Range",
@@ -78,8 +94,11 @@ __all__ = [
     "anchor_law",
     "anchors",
     "array_network",
+    "compare_noise_models",
     "fisher_information",
     "fisher_matrix",
+    "fit_los_nlos",
+    "from_scipy",
     "geometry_matrix",
     "ins_information",
     "los_nlos",
