@@ -139,7 +139,7 @@ def _step_information(steps: list[Links], noise, modalities, owners) -> NDArray[
     out = np.zeros((len(steps), n, n))
     for t, links in enumerate(steps):
         grads = link_gradients(links, modalities)
-        w = link_weights(links, noise)
+        w = link_weights(links, noise, modalities)
         out[t, : d * N, : d * N] = assemble(links, grads, w)
         if links.prior is not None:  # prior_sigma: a fix of that step (the first, usually)
             add_diagonal_blocks(out[t, : d * N, : d * N], links.prior, out=out[t, : d * N, : d * N])

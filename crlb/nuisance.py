@@ -165,7 +165,7 @@ def links_joint_fisher(
 ) -> tuple[NDArray[np.float64] | sp.csr_array, JointLayout]:
     """:func:`joint_fisher_matrix` of links extracted with ``nuisance=True``."""
     grads = link_gradients(links, modalities)
-    w = link_weights(links, noise)
+    w = link_weights(links, noise, modalities)
     F = assemble(links, grads, w, sparse=sparse)  # the positions: the paper's F over P nodes
     P, d, N = links.n_agents, links.dim, links.n_agents - links.n_uncertain
     has = clock_owners(links, modalities)

@@ -9,13 +9,14 @@ structure is expanded to the dofs (:func:`analyze`).
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
-from ._ordering import column_counts, elimination_tree, nested_dissection, postorder
+from ._ordering import _subgraph, column_counts, elimination_tree, nested_dissection, postorder
 
 
 # --------------------------------------------------------------------------- #
@@ -219,6 +220,21 @@ def _permuted_lower_csc(indptr, indices, data, newpos):
     return cnt, rowidx, vals
 
 
+@contextmanager
+def stopwatch(times: dict, cpu: dict, name: str):
+    """Record the wall-clock (``times``) and CPU seconds (``cpu``) of a phase.
+
+    On a shared machine the CPU time is the one to compare: it does not count
+    the time the process waited for a core.
+    """
+    t0, c0 = time.perf_counter(), time.process_time()
+    try:
+        yield
+    finally:
+        times[name] = times.get(name, 0.0) + time.perf_counter() - t0
+        cpu[name] = cpu.get(name, 0.0) + time.process_time() - c0
+
+
 @dataclass
 class Symbolic:
     """Ordering and supernodal structure (dof level, permuted numbering)."""
@@ -239,7 +255,12 @@ class Symbolic:
     sn_bstart: np.ndarray  # first new block of each supernode (size nsn + 1)
     uoff: np.ndarray
     loff: np.ndarray
-    times: dict = field(default_factory=dict)
+    times: dict = field(default_factory=dict)  # wall-clock seconds per phase
+    cpu: dict = field(default_factory=dict)  # CPU seconds per phase
+
+    def phase(self, name: str):
+        """Context that times a phase into ``times`` and ``cpu``."""
+        return stopwatch(self.times, self.cpu, name)
 
     @property
     def nnz_l(self) -> int:
@@ -273,8 +294,17 @@ def _block_members(blocks: np.ndarray, n: int):
 
 
 def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -> Symbolic:
-    times = {}
-    t0 = time.perf_counter()
+    times: dict = {}
+    cpu: dict = {}
+    with stopwatch(times, cpu, "ordering"):
+        bid, nblk, size, members, mptr, order, gptr, gind = _order(F, blocks, method)
+    with stopwatch(times, cpu, "symbolic"):
+        return _structure(F.shape[0], bid, nblk, size, members, mptr, order, gptr, gind, method,
+                          relax, times, cpu)  # fmt: skip
+
+
+def _order(F: sp.csr_array, blocks: np.ndarray, method: str):
+    """Blocks, their graph and its nested-dissection order (natural for ``"dense"``)."""
     n = F.shape[0]
     bid, nblk, size, members, mptr = _block_members(blocks, n)
     gptr, gind = _block_graph(F.indptr.astype(np.int64), F.indices.astype(np.int64), bid, nblk)
@@ -282,15 +312,24 @@ def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -
         order = np.arange(nblk)
     else:
         order = nested_dissection(gptr, gind)
-    times["ordering"] = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    parent = elimination_tree(gptr, gind, order)
-    post = postorder(parent)
+    return bid, nblk, size, members, mptr, order, gptr, gind
+
+
+def _structure(n, bid, nblk, size, members, mptr, order, gptr, gind, method, relax, times, cpu):
+    """Elimination tree, supernodes and their rows, expanded to the dofs.
+
+    The block graph is renumbered in elimination order first (twice: by the
+    ordering, then by the postorder of its tree), so that the tree, the column
+    counts and the supernode rows are computed on a graph whose neighbours lie
+    close in memory (several times faster than in the user's numbering).
+    """
+    ident = np.arange(nblk)
+    gptr, gind = _subgraph(gptr, gind, order)
+    post = postorder(elimination_tree(gptr, gind, ident))
     order = order[post]
-    inv = np.empty(nblk, dtype=np.int64)
-    inv[order] = np.arange(nblk)
-    parent = elimination_tree(gptr, gind, order)
-    count = column_counts(gptr, gind, order, parent)
+    gptr, gind = _subgraph(gptr, gind, post)
+    parent = elimination_tree(gptr, gind, ident)
+    count = column_counts(gptr, gind, ident, parent)
     if method == "dense":
         # one supernode holding everything: a dense LDL^T of the whole matrix
         sn_start = np.array([0, nblk], dtype=np.int64)
@@ -300,7 +339,7 @@ def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -
     else:
         sn_start = _supernodes(parent, count, relax[0], relax[1])
     sn_parent, nchild, ch_ptr, ch_idx, rptr, rows, ok = _supernode_structure(
-        sn_start, parent, count, gptr, gind, order, inv
+        sn_start, parent, count, gptr, gind, ident, ident
     )
     if not ok:  # pragma: no cover - would be a bug in the symbolic analysis
         raise RuntimeError("internal error: supernode structure does not match column counts")
@@ -316,7 +355,6 @@ def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -
     uoff[1:] = np.cumsum(sn_ns * sn_ns)
     loff = np.zeros(sn_fc.size + 1, dtype=np.int64)
     loff[1:] = np.cumsum(sn_ns * np.diff(drptr))
-    times["symbolic"] = time.perf_counter() - t0
     return Symbolic(
         n=n,
         dof_order=dof_order,
@@ -335,4 +373,5 @@ def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -
         uoff=uoff,
         loff=loff,
         times=times,
+        cpu=cpu,
     )

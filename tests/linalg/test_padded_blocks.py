@@ -56,7 +56,7 @@ def test_padded_singular_block_is_not_identifiable():
     b = np.array([[0, -1], [1, 2]])
     for cov, ok in (inverse_diagonal_blocks(sp.csr_array(F), b), dense_inverse_blocks(F, b)):
         assert ok.tolist() == [True, False]
-        assert cov[0, 0, 0] == 0.5
+        assert cov[0, 0, 0] == pytest.approx(0.5, rel=1e-15)  # 1/2 up to one rounding
 
 
 def test_uniform_blocks_unchanged():
