@@ -13,41 +13,93 @@ bound, a cooperative particle filter and design tools.
 ((25,), True)
 """
 
-from .bounds import PositionBounds, network_bounds, position_bounds
-from .errors import (
-    CrlbError,
-    InvalidNetworkError,
-    InvalidParameterError,
-    IrregularDensityError,
-    LawNotApplicableError,
-    NoScipyEquivalentError,
-    NotLocalizableError,
-    SweepError,
-)
-from .fisher import fisher_matrix, geometry_matrix
-from .information import fisher_information, los_nlos_information
-from .measurements import RSS, Bearing, Elevation, Range
-from .mobile import (
-    MobileBounds,
-    ins_information,
-    mobile_bounds,
-    mobile_fisher,
-    read_mobile,
-    write_mobile,
-)
-from .network import agents, anchors, random_network, read_network, write_network
-from .noise import ExGaussian, Exponential, Gaussian, Mixture, NoiseModel, Uniform, los_nlos
-from .scaling import (
-    agent_law,
-    agent_law_corollary,
-    anchor_law,
-    rho_disk,
-    rho_square,
-    rho_torus,
-    schur_complement,
-)
+from typing import TYPE_CHECKING
+
+from crlb._lib.lazy import by_module, lazy_attributes
 
 __version__ = "0.2.0.dev0"
+
+# Every public name and the module that defines it. Nothing below is imported
+# until first use (PEP 562), so `import crlb` and `crlb --help` stay instant;
+# a new name is one entry here, one in __all__ and one in the TYPE_CHECKING block.
+_LAZY: dict[str, tuple[str, ...]] = {
+    ".bounds": ("PositionBounds", "network_bounds", "position_bounds"),
+    ".errors": (
+        "CrlbError",
+        "InvalidNetworkError",
+        "InvalidParameterError",
+        "IrregularDensityError",
+        "LawNotApplicableError",
+        "NoScipyEquivalentError",
+        "NotLocalizableError",
+        "SweepError",
+    ),
+    ".fisher": ("fisher_matrix", "geometry_matrix"),
+    ".information": ("fisher_information", "los_nlos_information"),
+    ".measurements": ("RSS", "Bearing", "Elevation", "Range"),
+    ".mobile": (
+        "MobileBounds",
+        "ins_information",
+        "mobile_bounds",
+        "mobile_fisher",
+        "read_mobile",
+        "write_mobile",
+    ),
+    ".network": ("agents", "anchors", "random_network", "read_network", "write_network"),
+    ".noise": (
+        "ExGaussian",
+        "Exponential",
+        "Gaussian",
+        "Mixture",
+        "NoiseModel",
+        "Uniform",
+        "los_nlos",
+    ),
+    ".scaling": (
+        "agent_law",
+        "agent_law_corollary",
+        "anchor_law",
+        "rho_disk",
+        "rho_square",
+        "rho_torus",
+        "schur_complement",
+    ),
+}
+
+if TYPE_CHECKING:  # what type checkers and IDEs see; at run time the table above serves
+    from .bounds import PositionBounds, network_bounds, position_bounds
+    from .errors import (
+        CrlbError,
+        InvalidNetworkError,
+        InvalidParameterError,
+        IrregularDensityError,
+        LawNotApplicableError,
+        NoScipyEquivalentError,
+        NotLocalizableError,
+        SweepError,
+    )
+    from .fisher import fisher_matrix, geometry_matrix
+    from .information import fisher_information, los_nlos_information
+    from .measurements import RSS, Bearing, Elevation, Range
+    from .mobile import (
+        MobileBounds,
+        ins_information,
+        mobile_bounds,
+        mobile_fisher,
+        read_mobile,
+        write_mobile,
+    )
+    from .network import agents, anchors, random_network, read_network, write_network
+    from .noise import ExGaussian, Exponential, Gaussian, Mixture, NoiseModel, Uniform, los_nlos
+    from .scaling import (
+        agent_law,
+        agent_law_corollary,
+        anchor_law,
+        rho_disk,
+        rho_square,
+        rho_torus,
+        schur_complement,
+    )
 
 __all__ = [
     "RSS",
@@ -125,6 +177,7 @@ _SUBPACKAGES = (
     "design",
     "gnss",
     "linalg",
+    "noise",
     "paper",
     "plotting",
     "scaling",
@@ -133,16 +186,11 @@ _SUBPACKAGES = (
     "vehicular",
 )
 
-
-def __getattr__(name: str):
-    # subpackages load on first use (``crlb.gnss.read_yuma(...)`` works after ``import crlb``)
-    if name in _SUBPACKAGES:
-        import importlib
-
-        return importlib.import_module(f"{__name__}.{name}")
-    where = _MOVED.get(name)
-    if where is not None:
-        raise AttributeError(
-            f"crlb.{name} moved to {where}.{name} in crlb 0.2: use `from {where} import {name}`"
-        )
-    raise AttributeError(f"module 'crlb' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_attributes(
+    __name__,
+    by_module(_LAZY),
+    globals(),
+    submodules=_SUBPACKAGES,
+    moved=_MOVED,
+    moved_in="crlb 0.2",
+)
