@@ -72,7 +72,6 @@ from pathlib import Path
 import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import cKDTree
 
 from crlb._lib.files import MAX_DATA_BYTES, read_json
 from crlb._lib.jsonio import numpy_default
@@ -498,6 +497,8 @@ def random_network(
     gen = np.random.default_rng(rng)
     n = n_agents + n_anchors
     pos = gen.uniform(0.0, size, size=(n, dim))
+    from scipy.spatial import cKDTree  # not at import: scipy.spatial takes a while to load
+
     tree = cKDTree(pos, boxsize=size if torus else None)
     pairs = tree.query_pairs(radius, output_type="ndarray")
     pairs = pairs[(pairs[:, 0] < n_agents) | (pairs[:, 1] < n_agents)]
