@@ -15,7 +15,10 @@ not pay for scipy.sparse, networkx or numba.
 from __future__ import annotations
 
 import importlib
+import importlib.util
+import sys
 from collections.abc import Callable, Iterable, Mapping
+from types import ModuleType
 from typing import Any
 
 __all__ = ["by_module", "lazy_attributes"]
@@ -61,6 +64,7 @@ def lazy_attributes(
     submodules: Iterable[str] = (),
     moved: Mapping[str, str] | None = None,
     moved_in: str = "",
+    on_load: Callable[[ModuleType], object] | None = None,
 ) -> tuple[Callable[[str], Any], Callable[[], list[str]]]:
     """Return ``__getattr__`` and ``__dir__`` loading ``name`` from ``table[name]`` on first use.
 
@@ -80,6 +84,10 @@ def lazy_attributes(
         raises an AttributeError that says so.
     moved_in : str, optional
         The release that moved them (``"crlb 0.2"``), for that message.
+    on_load : callable, optional
+        Called with a module of ``table`` right after it is first imported
+        (:func:`crlb._lib.jit.announce_compilation` uses it to say that numba
+        kernels are about to compile).
 
     Returns
     -------
@@ -97,7 +105,11 @@ def lazy_attributes(
     def __getattr__(name: str) -> Any:
         module = table.get(name)
         if module is not None:
-            value = getattr(importlib.import_module(module, package), name)
+            fresh = importlib.util.resolve_name(module, package) not in sys.modules
+            loaded = importlib.import_module(module, package)
+            if fresh and on_load is not None:
+                on_load(loaded)
+            value = getattr(loaded, name)
             namespace[name] = value
             return value
         if name in subs:
