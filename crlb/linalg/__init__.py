@@ -22,6 +22,7 @@ never is. :func:`identifiable`, :func:`uncertain_pivots` and
 
 from typing import TYPE_CHECKING
 
+from crlb._lib.jit import announce_compilation
 from crlb._lib.lazy import lazy_attributes
 
 from ._blocktridiag import (
@@ -90,4 +91,5 @@ __getattr__, __dir__ = lazy_attributes(
     __name__,
     {**dict.fromkeys(_ordering, "._ordering"), "inverse_diagonal_blocks": "._selinv"},
     globals(),
+    on_load=lambda _: announce_compilation(__name__, "the sparse kernels", seconds="20 s"),
 )

@@ -10,6 +10,7 @@ sweep tasks that run them at scale (:func:`law_study`).
 
 from typing import TYPE_CHECKING
 
+from crlb._lib.jit import announce_compilation
 from crlb._lib.lazy import lazy_attributes
 
 from ._laws import (
@@ -88,5 +89,8 @@ _MODULES = {
     "._study": ("LAW_TASK_VERSION", "agent_law_task", "anchor_law_task", "law_study"),
 }
 __getattr__, __dir__ = lazy_attributes(
-    __name__, {name: mod for mod, names in _MODULES.items() for name in names}, globals()
+    __name__,
+    {name: mod for mod, names in _MODULES.items() for name in names},
+    globals(),
+    on_load=lambda _: announce_compilation(__name__, "the scaling-law kernels", seconds="10 s"),
 )
