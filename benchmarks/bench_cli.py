@@ -40,10 +40,16 @@ TARGETS = {"crlb --help": 0.3, "crlb g": 0.3, "crlb bound (100 nodes)": 0.6}
 
 
 def run_once(argv: list[str], env: dict[str, str] | None = None) -> tuple[float, float, str]:
-    """Wall and CPU seconds of one fresh process, and its stderr."""
+    """Wall and CPU seconds of one fresh process, and its stderr.
+
+    The process runs in a scratch directory, so that ``crlb`` is the one
+    installed or on ``PYTHONPATH``, not a checkout in the current directory.
+    """
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
-    out = subprocess.run(argv, capture_output=True, text=True, env=env, check=True)
+    out = subprocess.run(
+        argv, capture_output=True, text=True, env=env, check=True, cwd=tempfile.gettempdir()
+    )
     wall = time.perf_counter() - t
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
