@@ -172,11 +172,19 @@ _MOVED = {
 }
 
 
-_SUBPACKAGES = (
+# modules that load as attributes on first use (``crlb.gnss.read_yuma(...)`` after ``import crlb``)
+_SUBMODULES = (
+    "bounds",
     "cli",
     "design",
+    "errors",
+    "fisher",
     "gnss",
+    "information",
     "linalg",
+    "measurements",
+    "mobile",
+    "network",
     "noise",
     "paper",
     "plotting",
@@ -190,7 +198,7 @@ __getattr__, __dir__ = lazy_attributes(
     __name__,
     by_module(_LAZY),
     globals(),
-    submodules=_SUBPACKAGES,
+    submodules=_SUBMODULES,
     moved=_MOVED,
     moved_in="crlb 0.2",
 )

@@ -80,3 +80,8 @@ def test_help_does_not_load_numpy_scipy_or_networkx():
 
 def test_subpackage_loads_on_first_use():
     assert _loaded_after("import crlb; crlb.gnss", ("crlb.gnss",)) == ["crlb.gnss"]
+
+
+def test_theory_modules_are_attributes_as_before_the_lazy_top_level():
+    code = "import crlb; assert crlb.mobile.mobile_bounds is crlb.mobile_bounds; crlb.errors"
+    assert _loaded_after(code, ("crlb.mobile", "crlb.errors")) == ["crlb.errors", "crlb.mobile"]
