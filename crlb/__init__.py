@@ -23,6 +23,7 @@ __version__ = "0.2.0.dev0"
 # until first use (PEP 562), so `import crlb` and `crlb --help` stay instant;
 # a new name is one entry here, one in __all__ and one in the TYPE_CHECKING block.
 _LAZY: dict[str, tuple[str, ...]] = {
+    ".arrays": ("ArrayNetwork", "array_network", "network_from_adjacency", "radius_network"),
     ".bounds": ("PositionBounds", "network_bounds", "position_bounds"),
     ".errors": (
         "CrlbError",
@@ -67,6 +68,7 @@ _LAZY: dict[str, tuple[str, ...]] = {
 }
 
 if TYPE_CHECKING:  # what type checkers and IDEs see; at run time the table above serves
+    from .arrays import ArrayNetwork, array_network, network_from_adjacency, radius_network
     from .bounds import PositionBounds, network_bounds, position_bounds
     from .errors import (
         CrlbError,
@@ -103,6 +105,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see; at run time the table abov
 
 __all__ = [
     "RSS",
+    "ArrayNetwork",
     "Bearing",
     "CrlbError",
     "Elevation",
@@ -127,6 +130,7 @@ __all__ = [
     "agents",
     "anchor_law",
     "anchors",
+    "array_network",
     "fisher_information",
     "fisher_matrix",
     "geometry_matrix",
@@ -136,7 +140,9 @@ __all__ = [
     "mobile_bounds",
     "mobile_fisher",
     "network_bounds",
+    "network_from_adjacency",
     "position_bounds",
+    "radius_network",
     "random_network",
     "read_mobile",
     "read_network",
@@ -174,6 +180,7 @@ _MOVED = {
 
 # modules that load as attributes on first use (``crlb.gnss.read_yuma(...)`` after ``import crlb``)
 _SUBMODULES = (
+    "arrays",
     "bounds",
     "cli",
     "design",
