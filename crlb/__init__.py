@@ -26,12 +26,14 @@ _LAZY: dict[str, tuple[str, ...]] = {
     ".arrays": ("ArrayNetwork", "array_network", "network_from_adjacency", "radius_network"),
     ".bounds": ("PositionBounds", "network_bounds", "position_bounds"),
     ".errors": (
+        "BandwidthSensitivityWarning",
         "CrlbError",
         "InvalidNetworkError",
         "InvalidParameterError",
         "IrregularDensityError",
         "LawNotApplicableError",
         "NoScipyEquivalentError",
+        "NotIdentifiableError",
         "NotLocalizableError",
         "SweepError",
     ),
@@ -54,6 +56,9 @@ _LAZY: dict[str, tuple[str, ...]] = {
         "Mixture",
         "NoiseModel",
         "Uniform",
+        "compare_noise_models",
+        "fit_los_nlos",
+        "from_scipy",
         "los_nlos",
     ),
     ".scaling": (
@@ -68,15 +73,18 @@ _LAZY: dict[str, tuple[str, ...]] = {
 }
 
 if TYPE_CHECKING:  # what type checkers and IDEs see; at run time the table above serves
+    from . import motion  # noqa: F401  (crlb.motion.constant_velocity, ...: see mobile_bounds)
     from .arrays import ArrayNetwork, array_network, network_from_adjacency, radius_network
     from .bounds import PositionBounds, network_bounds, position_bounds
     from .errors import (
+        BandwidthSensitivityWarning,
         CrlbError,
         InvalidNetworkError,
         InvalidParameterError,
         IrregularDensityError,
         LawNotApplicableError,
         NoScipyEquivalentError,
+        NotIdentifiableError,
         NotLocalizableError,
         SweepError,
     )
@@ -92,7 +100,18 @@ if TYPE_CHECKING:  # what type checkers and IDEs see; at run time the table abov
         write_mobile,
     )
     from .network import agents, anchors, random_network, read_network, write_network
-    from .noise import ExGaussian, Exponential, Gaussian, Mixture, NoiseModel, Uniform, los_nlos
+    from .noise import (
+        ExGaussian,
+        Exponential,
+        Gaussian,
+        Mixture,
+        NoiseModel,
+        Uniform,
+        compare_noise_models,
+        fit_los_nlos,
+        from_scipy,
+        los_nlos,
+    )
     from .scaling import (
         agent_law,
         agent_law_corollary,
@@ -106,6 +125,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see; at run time the table abov
 __all__ = [
     "RSS",
     "ArrayNetwork",
+    "BandwidthSensitivityWarning",
     "Bearing",
     "CrlbError",
     "Elevation",
@@ -120,6 +140,7 @@ __all__ = [
     "MobileBounds",
     "NoScipyEquivalentError",
     "NoiseModel",
+    "NotIdentifiableError",
     "NotLocalizableError",
     "PositionBounds",
     "Range",
@@ -131,8 +152,11 @@ __all__ = [
     "anchor_law",
     "anchors",
     "array_network",
+    "compare_noise_models",
     "fisher_information",
     "fisher_matrix",
+    "fit_los_nlos",
+    "from_scipy",
     "geometry_matrix",
     "ins_information",
     "los_nlos",
@@ -191,6 +215,7 @@ _SUBMODULES = (
     "linalg",
     "measurements",
     "mobile",
+    "motion",
     "network",
     "noise",
     "paper",
