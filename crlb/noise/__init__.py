@@ -24,15 +24,21 @@ Examples
 ((0.5, 0.5), ExGaussian(sigma=1.0, tau=5.0, loc=0.0))
 """
 
+from typing import TYPE_CHECKING
+
+from crlb._lib.lazy import by_module, lazy_attributes
+
 from ._base import NoiseModel
-from ._compare import ModelComparison, compare_noise_models
-from ._data import read_errors
-from ._empirical import EmpiricalFit, EmpiricalNoise, bandwidth_rule, empirical
-from ._families import FAMILIES
-from ._fit import NoiseFit, fit_los_nlos, fit_noise
 from ._models import ExGaussian, Exponential, Gaussian, Mixture, Uniform, los_nlos, paper_mixture
-from ._scipy import ScipyNoise, from_scipy
 from ._spec import load_noise_file, noise_from_spec
+
+if TYPE_CHECKING:
+    from ._compare import ModelComparison, compare_noise_models
+    from ._data import read_errors
+    from ._empirical import EmpiricalFit, EmpiricalNoise, bandwidth_rule, empirical
+    from ._families import FAMILIES
+    from ._fit import NoiseFit, fit_los_nlos, fit_noise
+    from ._scipy import ScipyNoise, from_scipy
 
 __all__ = [
     "FAMILIES",
@@ -59,3 +65,19 @@ __all__ = [
     "paper_mixture",
     "read_errors",
 ]
+
+# fitting to measurements loads on first use, so that `crlb g` and `crlb bound` do not pay for it
+__getattr__, __dir__ = lazy_attributes(
+    __name__,
+    by_module(
+        {
+            "._compare": ("ModelComparison", "compare_noise_models"),
+            "._data": ("read_errors",),
+            "._empirical": ("EmpiricalFit", "EmpiricalNoise", "bandwidth_rule", "empirical"),
+            "._families": ("FAMILIES",),
+            "._fit": ("NoiseFit", "fit_los_nlos", "fit_noise"),
+            "._scipy": ("ScipyNoise", "from_scipy"),
+        }
+    ),
+    globals(),
+)

@@ -45,6 +45,7 @@ def test_g_loads_neither_the_network_stack_nor_compiled_kernels():
     assert "crlb.information" in modules
     assert modules.isdisjoint(NETWORK_STACK + NEVER_FOR_SMALL_COMMANDS)
     assert {"crlb.cli._paper", "crlb.cli._design"}.isdisjoint(modules)
+    assert {"crlb.noise._fit", "crlb.noise._compare", "crlb.noise._empirical"}.isdisjoint(modules)
 
 
 def test_dense_bound_loads_no_compiled_kernels(network_file):
