@@ -22,9 +22,11 @@ Edge attributes
         Key of the link's noise model, a string (default ``"default"``), e.g. ``"veh"``
         and ``"sat"`` for the paper's ``F = g_veh F_G^veh + g_sat F_G^sat``.
     ``modality``
-        ``"range"`` (default), ``"bearing"``, ``"elevation"`` or ``"rss"``
-        (see :mod:`crlb.measurements`); ``path_loss_exponent`` (a finite
-        number) for RSS.
+        ``"range"`` (default), ``"bearing"``, ``"elevation"``, ``"rss"``,
+        ``"qrss"`` or ``"proximity"`` (see :mod:`crlb.measurements`);
+        ``path_loss_exponent`` (a finite number) for RSS. Quantized RSS and
+        proximity also read ``sigma_db``, ``p0`` and ``thresholds`` (a list)
+        or ``threshold`` [dB] (:class:`~crlb.measurements.QuantizedRSS`).
 
 Graph attribute
     ``torus``
@@ -324,8 +326,31 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
         class_names, modality_names = ("default",), ("range",)
         class_code = modality_code = np.zeros(len(first), dtype=np.intp)
 
-    def read_param(name: str, default: float, sel: NDArray[np.intp]) -> list[float]:
-        return [_edge_float(datas[i], name, default, labels[i]) for i in sel]
+    def read_param(name: str, default: float | None, sel: NDArray[np.intp]) -> NDArray[np.float64]:
+        values = [datas[i].get(name, default) for i in sel]
+        arr = _plain_numbers(values, set(map(type, values)))
+        if arr is not None:  # the common case, without a check per value
+            return arr
+        return np.array(
+            [
+                np.nan
+                if default is None and name not in datas[i]  # required: the model says so
+                else _edge_float(datas[i], name, default, labels[i])
+                for i in sel
+            ]
+        )
+
+    def read_list(name: str, modality: str, sel: NDArray[np.intp]) -> NDArray[np.float64]:
+        values = [datas[i].get(name) for i in sel]
+        if set(map(type, values)) <= {list, tuple} and len(set(map(len, values))) == 1:
+            arr = _plain_numbers(values, set(map(type, chain.from_iterable(values))))
+            if arr is not None and arr.ndim == 2 and arr.shape[1] > 0:
+                return arr
+        rows = [_edge_list(datas[i], name, modality, labels[i]) for i in sel]
+        arr = np.full((len(rows), max(map(len, rows), default=0)), np.nan)
+        for r, row in enumerate(rows):
+            arr[r, : len(row)] = row
+        return arr
 
     return _finish_links(
         nodes,
@@ -337,6 +362,7 @@ def extract_links(G: nx.Graph, modalities: Mapping[str, Modality] | None = None)
         read_param,
         _torus_box(G.graph.get("torus"), P.shape[1]),
         modalities,
+        read_list=read_list,
     )
 
 
@@ -379,13 +405,18 @@ def _finish_links(
     read_param,
     box: NDArray[np.float64] | None,
     modalities: Mapping[str, Modality] | None,
+    *,
+    read_list=None,
 ) -> Links:
     """The validation and arrays shared by graphs and array networks.
 
     ``ends`` is ``(first, second, labels)`` from :func:`_orient_links`;
     ``codes`` is ``(class_names, class_code, modality_names, modality_code)``
     over the kept links; ``read_param(name, default, sel)`` gives a per-edge
-    model parameter on the kept links ``sel`` (validated, naming the edge).
+    model parameter on the kept links ``sel`` (validated, naming the edge;
+    NaN where a required one, ``default=None``, is missing), and
+    ``read_list(name, modality, sel)`` a list-valued one (``thresholds``) as a
+    NaN-padded array (None: the network cannot hold lists).
     """
     first, second, labels = ends
     class_names, class_code, modality_names, modality_code = codes
@@ -434,9 +465,9 @@ def _finish_links(
                 f"{name} measurement's direction is undefined",
                 edge=labels[bad[0]],
             )
-        for pname, default in model.edge_params.items():
-            arr = params.setdefault(pname, np.full(len(labels), np.nan))
-            arr[sel] = read_param(pname, default, sel)
+        values = model.edge_values(read_param, read_list or _no_lists(labels), sel, labels)
+        for pname, column in values.items():
+            params[pname] = _put_rows(params.get(pname), sel, column, len(labels))
 
     return Links(
         agents=tuple(n for n, a in zip(nodes, anchor_mask) if not a),
@@ -520,6 +551,76 @@ def _edge_float(data: Mapping, name: str, default: float, label) -> float:
         return edge_number(name, data.get(name, default))
     except InvalidNetworkError as exc:
         raise InvalidNetworkError(f"edge {label!r}: {exc}", edge=label, param=name) from None
+
+
+_PLAIN = {float, int, np.float64}  # numbers by the type rule, without a per-value check
+
+
+def _plain_numbers(values: list, kinds: set) -> NDArray[np.float64] | None:
+    """``values`` as a finite float array when every (nested) value is a plain number; else None.
+
+    The fast path of the edge readers: bools, strings, None and non-finite
+    values fall through to the checks that name the edge.
+    """
+    if not kinds <= _PLAIN:
+        return None
+    try:
+        arr = np.array(values, dtype=float)
+    except (OverflowError, ValueError):  # an int beyond the float range; ragged lists
+        return None
+    return arr if np.all(np.isfinite(arr)) else None
+
+
+def _edge_list(data: Mapping, name: str, modality: str, label) -> list[float]:
+    """A list-valued edge attribute (``thresholds``): finite numbers by the type rule."""
+    value = data.get(name)
+    if value is None:
+        raise InvalidNetworkError(
+            f"edge {label!r}: a {modality} link needs a {name!r} attribute (a list of numbers)",
+            edge=label,
+            param=name,
+        )
+    items = value.tolist() if isinstance(value, np.ndarray) and value.ndim == 1 else value
+    if not isinstance(items, (list, tuple)):
+        raise InvalidNetworkError(
+            f"edge {label!r}: {name} must be a list of numbers, got {quote(value)}",
+            edge=label,
+            param=name,
+        )
+    try:
+        return [edge_number(name, x) for x in items]
+    except InvalidNetworkError as exc:
+        raise InvalidNetworkError(
+            f"edge {label!r}: {exc} (in {quote(value)})", edge=label, param=name
+        ) from None
+
+
+def _no_lists(labels):
+    """The list reader of a network that holds one number per link and parameter (arrays)."""
+
+    def read_list(name: str, modality: str, sel: NDArray[np.intp]) -> NDArray[np.float64]:
+        e = labels[int(sel[0])]
+        raise InvalidNetworkError(
+            f"edge {e!r}: a {modality} link needs the list attribute {name!r}, which an "
+            "ArrayNetwork cannot hold (one number per link): use a networkx graph",
+            edge=e,
+            param=name,
+        )
+
+    return read_list
+
+
+def _put_rows(arr, sel: NDArray[np.intp], values: NDArray[np.float64], n: int):
+    """``values`` put into rows ``sel`` of an (n, ...) array (NaN elsewhere), widened if needed."""
+    shape = (n, *values.shape[1:])
+    if arr is None:
+        arr = np.full(shape, np.nan)
+    elif arr.shape[1:] != values.shape[1:]:  # lists of two lengths: pad both with NaN
+        width = max(arr.shape[1], values.shape[1])
+        arr = np.pad(arr, ((0, 0), (0, width - arr.shape[1])), constant_values=np.nan)
+        values = np.pad(values, ((0, 0), (0, width - values.shape[1])), constant_values=np.nan)
+    arr[sel] = values
+    return arr
 
 
 def random_network(
