@@ -91,5 +91,5 @@ __getattr__, __dir__ = lazy_attributes(
     __name__,
     {**dict.fromkeys(_ordering, "._ordering"), "inverse_diagonal_blocks": "._selinv"},
     globals(),
-    on_load=lambda _: announce_compilation(__name__, "the sparse kernels", seconds="20 s"),
+    on_load=lambda _: announce_compilation(__name__, "the sparse kernels", seconds="25 s"),
 )
