@@ -17,6 +17,7 @@ module              holds
 ``_gps_receiver``   :func:`ls_fixes`, :func:`ls_track` (the LS baseline)
 ``_config``         :class:`RunConfig` and its sources (files, overrides, sweeps)
 ``_bounds``         :func:`scenario_bounds`, :func:`split_bounds`
+``_persistent``     :func:`persistent_bounds` (persistent LOS/NLOS states)
 ``_experiment``     :func:`experiment`, :func:`run`, :func:`section6_task`
 ``_section6``       :func:`run_section6_sweep`, :func:`reduce_sweep`,
                     :func:`reduce_steps`
@@ -61,6 +62,7 @@ from ._gps_receiver import (
     ls_fixes,
     ls_track,
 )
+from ._persistent import PersistentBounds, link_runs, persistent_bounds
 from ._scenario import MPH, Scenario, Simulation, scenario_from_mapping, simulate
 from ._section6 import (
     FULL_REPLICATES,
@@ -88,6 +90,7 @@ __all__ = [
     "FilterResult",
     "FilterSettings",
     "LsFixes",
+    "PersistentBounds",
     "RunConfig",
     "Scenario",
     "Simulation",
@@ -96,6 +99,7 @@ __all__ = [
     "config_from_params",
     "error_vectors",
     "experiment",
+    "link_runs",
     "link_update",
     "load_config",
     "ls_fixes",
@@ -103,6 +107,7 @@ __all__ = [
     "merge_config",
     "multinomial_resample",
     "parse_overrides",
+    "persistent_bounds",
     "position_errors",
     "reduce_steps",
     "reduce_sweep",
