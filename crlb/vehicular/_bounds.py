@@ -57,7 +57,8 @@ def scenario_bounds(
     :func:`crlb.mobile.mobile_bounds` on ``sim.graphs()`` with the scenario's
     noise models per link class and ``sigma_ins``, ``dt``. With a prior, the
     same step Fisher matrices (:func:`crlb.fisher_matrix`) get ``I /
-    prior_sigma^2`` on the first step and go through
+    prior_sigma^2`` on the first step (and the lane prior ``1 / lane_sigma^2``
+    on every y coordinate, when the scenario has one) and go through
     :func:`crlb.mobile.block_tridiagonal_bounds` with the INS coupling
     ``1 / (sigma_ins dt)^2``.
 
@@ -70,7 +71,7 @@ def scenario_bounds(
     ((3, 4), True)
     """
     sc = sim.scenario
-    if not math.isfinite(sc.prior_sigma):
+    if not math.isfinite(sc.prior_sigma) and sc.lane_sigma is None:
         return mobile_bounds(sim.graphs(), sc.noise_models(), sigma_ins=sc.sigma_ins, dt=sc.dt,
                              smoothing=smoothing, causal=causal)  # fmt: skip
     return _prior_bounds(sim, _step_blocks(sim), smoothing=smoothing, causal=causal)
@@ -92,7 +93,17 @@ def _step_blocks(sim: Simulation) -> NDArray[np.float64]:
     F = np.stack([fisher_matrix(G, noise) for G in sim.graphs()])
     if math.isfinite(sim.scenario.prior_sigma):
         F[0] += np.eye(F.shape[1]) / sim.scenario.prior_sigma**2
+    add_lane_information(F, sim)
     return F
+
+
+def add_lane_information(F: NDArray[np.float64], sim: Simulation) -> None:
+    """Add the lane prior ``1 / lane_sigma^2`` to every y coordinate of the (T, 2N, 2N) blocks."""
+    lane = sim.scenario.lane_sigma
+    if lane is not None:
+        N = sim.n_vehicles
+        y = np.arange(N, 2 * N)
+        F[:, y, y] += 1.0 / lane**2
 
 
 def split_bounds(sim: Simulation) -> dict[str, NDArray[np.float64]]:
@@ -141,7 +152,8 @@ def split_bounds(sim: Simulation) -> dict[str, NDArray[np.float64]]:
 def bounds_and_split(sim: Simulation) -> tuple[MobileBounds, dict[str, NDArray[np.float64]]]:
     """:func:`scenario_bounds` and :func:`split_bounds`, assembling the step blocks once."""
     F = _step_blocks(sim)
-    with_prior = math.isfinite(sim.scenario.prior_sigma)
+    sc = sim.scenario
+    with_prior = math.isfinite(sc.prior_sigma) or sc.lane_sigma is not None
     bounds = _prior_bounds(sim, F) if with_prior else scenario_bounds(sim)
     return bounds, _split_bounds(sim, F)
 

@@ -68,6 +68,7 @@ __all__ = [
     "Experiment",
     "error_vectors",
     "experiment",
+    "mirror_locked",
     "position_errors",
     "run",
     "save_run",
@@ -116,6 +117,41 @@ def position_errors(estimate: NDArray[np.float64], sim: Simulation, *, wrap: boo
     """
     d = error_vectors(estimate, sim, wrap=wrap)
     return np.hypot(d[..., 0], d[..., 1])
+
+
+def mirror_locked(estimate: NDArray[np.float64], sim: Simulation) -> NDArray[np.bool_]:
+    """Truth-based mirror lock: the estimate is nearer the mirror image of the lane, shape (T, N).
+
+    A vehicle is mirror-locked at a step when its cross-road estimate is more
+    than half a lane width from the truth and nearer the truth's mirror image
+    across the road axis (``y -> n_lanes lane_width - y``) than the truth. For
+    judging the filter's own detector (:class:`crlb.vehicular.FilterResult`),
+    which never sees the truth.
+
+    Parameters
+    ----------
+    estimate : ndarray, shape (T, N, 2)
+        Estimated positions [m].
+    sim : Simulation
+
+    Returns
+    -------
+    ndarray of bool, shape (T, N)
+
+    Examples
+    --------
+    >>> from crlb.vehicular import Scenario, simulate
+    >>> sim = simulate(Scenario(n_steps=1, vehicles_per_lane=1), rng=0)
+    >>> flipped = sim.truth * [1.0, -1.0] + [0.0, 16.0]  # every vehicle in its mirror lane
+    >>> mirror_locked(flipped, sim).tolist(), bool(mirror_locked(sim.truth, sim).any())
+    ([[True, True, True, True]], False)
+    """
+    sc = sim.scenario
+    y = np.asarray(estimate, dtype=float)[..., 1]
+    true_y = sim.truth[..., 1]
+    mirror = sc.n_lanes * sc.lane_width - true_y
+    off = np.abs(y - true_y)
+    return (off > 0.5 * sc.lane_width) & (np.abs(y - mirror) < off)
 
 
 def split_errors(errors_xy: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
@@ -290,6 +326,8 @@ def _summary(ex: Experiment) -> dict[str, Any]:
         "diverged_off_road": int(((res.divergence & DIVERGED_OFF_ROAD) != 0).sum()),
         "diverged_readings": int(((res.divergence & DIVERGED_READINGS) != 0).sum()),
         "lost_fraction": (after > cfg.lost_error).mean(),
+        "mirror_flag_fraction": res.mirror[b:].mean(),
+        "mirror_locked_fraction": mirror_locked(res.mean, sim)[b:].mean(),
         "mean_neighbours": sim.mean_neighbours(),
         "mean_satellites_seen": sim.mean_satellites_seen(),
         "cm_rmse": _rms(ex.cm_errors[b:]),
@@ -334,6 +372,7 @@ def _per_step(ex: Experiment) -> dict[str, NDArray]:
         "resampled": res.resampled.sum(axis=1),
         "diverged": res.diverged.sum(axis=1),
         "diverged_fraction": res.diverged.mean(axis=1),
+        "mirror_flagged": res.mirror.sum(axis=1),
         "cm_error": ex.cm_errors,
         "rel_rmse": _rms(ex.rel_errors, axis=1),
         "bound_full_rms": np.full(T, np.nan),

@@ -60,6 +60,25 @@ Divergence flag
     The filter goes on (the paper's algorithm has no recovery); the flags are
     in :class:`FilterResult` and :mod:`crlb.vehicular` reports them.
 
+Lane prior (optional)
+    With a finite ``lane_sigma`` in the scenario, every vehicle knows the road
+    geometry and its lane: before the readings of each step, the particle
+    weights are multiplied by ``N(y; y_lane, lane_sigma^2)`` on the cross-road
+    coordinate (a pseudo-measurement of the lane; the bounds of
+    :mod:`crlb.vehicular` add the same information). Off by default.
+
+Mirror detector
+    V2V ranges on a nearly one-dimensional road cannot tell a lane from its
+    mirror image across the road axis ``y = n_lanes lane_width / 2``. From
+    the filter's own weighted particles and the vehicle's own INS (no truth),
+    at every step: ``axis_mass``, the weight on the lighter side of the axis
+    (a posterior that straddles it: bimodal across the road), and
+    ``wrong_side_mass``, the weight in lanes whose driving direction
+    contradicts the vehicle's heading (the sign of its summed INS
+    displacement along the road; 0 before the first INS reading). A vehicle
+    is flagged (``mirror``) when either exceeds ``mirror_threshold`` (0.25).
+    A flag is a diagnosis, not a correction: the filter goes on.
+
 Vectorization
     All vehicles are processed at once: particles are arrays of shape
     ``(N, K)``, the link messages ``(N, N + S, K)``, and one compiled kernel
@@ -94,7 +113,7 @@ from numpy.typing import NDArray
 
 from crlb._lib.frozen import freeze_arrays
 from crlb._lib.progress import track
-from crlb._lib.validate import integer, real
+from crlb._lib.validate import fraction, integer, real
 from crlb.errors import InvalidParameterError
 
 from ._scenario import Simulation
@@ -142,6 +161,10 @@ class FilterSettings:
         Add the neighbour's broadcast variance along the line of sight to the
         ranging variance (the paper's broadcast of "an estimate of the
         variance"); ``False`` treats the broadcast means as exact.
+    mirror_threshold : float
+        Posterior mass, in [0, 1], on the far side of the road axis or in
+        lanes of the wrong driving direction above which the mirror detector
+        flags a vehicle (0.25; module notes).
 
     Raises
     ------
@@ -165,8 +188,10 @@ class FilterSettings:
     divergence_margin: float = 20.0
     divergence_sigmas: float = 6.0
     use_neighbour_covariance: bool = True
+    mirror_threshold: float = 0.25
 
     def __post_init__(self) -> None:
+        fraction("mirror_threshold", self.mirror_threshold)
         integer("n_particles", self.n_particles, minimum=2)
         integer("min_distinct", self.min_distinct, minimum=0)
         for name in ("resample_threshold", "redraw_inflation", "divergence_margin",
@@ -198,6 +223,13 @@ class FilterResult:
         Bit flags: :data:`DIVERGED_OFF_ROAD`, :data:`DIVERGED_READINGS`.
     log_predictive : ndarray, shape (T, N)
         Log predictive likelihood of the step's readings [log of 1/m^L].
+    axis_mass : ndarray, shape (T, N)
+        Posterior mass on the lighter side of the road axis (mirror detector).
+    wrong_side_mass : ndarray, shape (T, N)
+        Posterior mass in lanes whose driving direction contradicts the
+        vehicle's INS heading (mirror detector).
+    mirror : ndarray of bool, shape (T, N)
+        The mirror detector's flag: either mass above ``mirror_threshold``.
     runtime : float
         Wall-clock time of the whole run [s].
     """
@@ -209,6 +241,9 @@ class FilterResult:
     redrawn: NDArray[np.bool_]
     divergence: NDArray[np.int8]
     log_predictive: NDArray[np.float64]
+    axis_mass: NDArray[np.float64]
+    wrong_side_mass: NDArray[np.float64]
+    mirror: NDArray[np.bool_]
     runtime: float
 
     def __post_init__(self) -> None:
@@ -665,6 +700,8 @@ def run_filter(
         "redrawn": np.zeros((T, N), dtype=bool),
         "divergence": np.zeros((T, N), dtype=np.int8),
         "log_predictive": np.empty((T, N)),
+        "axis_mass": np.empty((T, N)),
+        "wrong_side_mass": np.empty((T, N)),
     }
     for t in _progress(range(T), T, progress):
         if t > 0:
@@ -673,10 +710,13 @@ def run_filter(
         out["mean"][t], out["cov"][t] = cloud.bmean, cloud.bcov
         out["neff"][t], out["log_predictive"][t] = neff, lse
         out["divergence"][t] = cloud.divergence(links, lse)
+        out["axis_mass"][t], out["wrong_side_mass"][t] = cloud.mirror_masses(t, w)
         res, idx = cloud.resample(links, w, neff)
         out["resampled"][t, res] = True
         out["redrawn"][t, cloud.move(links, res, idx)] = True
-    return FilterResult(**out, runtime=time.perf_counter() - start)
+    thr = st.mirror_threshold
+    mirror = (out["axis_mass"] > thr) | (out["wrong_side_mass"] > thr)
+    return FilterResult(**out, mirror=mirror, runtime=time.perf_counter() - start)
 
 
 class _Cloud:
@@ -698,6 +738,9 @@ class _Cloud:
         self.logw = np.full((N, K), -math.log(K))
         self.phi = np.zeros((N, N + S, K))
         self.active = np.zeros((N, N + S), dtype=bool)  # the links of the previous step
+        self.lane_y = sc.lane_centres()[sim.lane]
+        self.lane_dir = np.asarray(sc.lane_directions)
+        self.heading = np.sign(np.cumsum(sim.ins[:, :, 0], axis=0))  # (T, N); 0 at t = 0
 
     def predict(self, t: int) -> None:
         """INS proposal: the particles, and the neighbours' broadcasts, move by the INS."""
@@ -710,6 +753,11 @@ class _Cloud:
     def weight(self, t: int) -> tuple[dict, NDArray, NDArray, NDArray]:
         """The step's readings: link messages and log-weights; the estimate becomes the
         broadcast. Returns the links, the weights, N_eff and the log predictive likelihood."""
+        lane = self.sim.scenario.lane_sigma
+        if lane is not None:  # the lane pseudo-measurement, before the readings
+            lw = self.logw - 0.5 * ((self.py - self.lane_y[:, None]) / lane) ** 2
+            top = lw.max(axis=1, keepdims=True)
+            self.logw = lw - (top + np.log(np.exp(lw - top).sum(axis=1, keepdims=True)))
         cov = self.bcov if self.st.use_neighbour_covariance else None
         links = _directed_links(self.sim, t, self.bmean, cov)
         links["new"] = ~self.active[links["k"], links["j"]]
@@ -735,6 +783,15 @@ class _Cloud:
         y = self.bmean[:, 1]
         off = (y < -st.divergence_margin) | (y > self.width + st.divergence_margin)
         return flag | np.where(off, DIVERGED_OFF_ROAD, 0)
+
+    def mirror_masses(self, t: int, w: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
+        """Mirror detector (module notes): mass beyond the road axis, mass in wrong-way lanes."""
+        sc = self.sim.scenario
+        below = np.einsum("nk,nk->n", w, self.py < 0.5 * self.width)
+        lane = np.clip(np.floor(self.py / sc.lane_width), 0, sc.n_lanes - 1).astype(np.intp)
+        head = self.heading[t]
+        wrong = (self.lane_dir[lane] != head[:, None]) & (head[:, None] != 0)
+        return np.minimum(below, 1.0 - below), np.einsum("nk,nk->n", w, wrong)
 
     def resample(
         self, links: dict, w: NDArray[np.float64], neff: NDArray[np.float64]

@@ -157,6 +157,9 @@ def persistent_information(sim: Simulation, tables: dict) -> NDArray[np.float64]
     F[i + n, i] -= q
     if math.isfinite(sc.prior_sigma):
         F[np.arange(n), np.arange(n)] += 1.0 / sc.prior_sigma**2
+    if sc.lane_sigma is not None:
+        y = (np.arange(T)[:, None] * n + np.arange(N, n)[None, :]).ravel()
+        F[y, y] += 1.0 / sc.lane_sigma**2
     return F
 
 

@@ -51,9 +51,11 @@ LOS/NLOS states
     ``rho`` is the lag-one autocorrelation of the LOS indicator. A link that
     appears (or reappears) starts from ``pi``. The default ``rho = 0`` makes
     the states independent over time, the case in which the mixture CRLB of
-    :mod:`crlb.mobile` is the exact bound (with ``rho > 0`` the readings of a
-    link carry more information than independent mixtures, and the bound is
-    no longer guaranteed); the paper gives no value.
+    :mod:`crlb.mobile` is the exact bound; with ``rho > 0`` the readings of a
+    link are a hidden Markov process, the i.i.d. bound is no longer a bound,
+    and :func:`crlb.vehicular.persistent_bounds` gives the valid one (more or
+    less information than the i.i.d. mixture, depending on ``rho`` and the
+    geometry: :mod:`crlb.persistence`); the paper gives no value.
 
 Satellites
     The nominal GPS constellation (:func:`crlb.gnss.gps_nominal`) by
@@ -213,6 +215,13 @@ class Scenario:
     prior_sigma : float
         Standard deviation of the initial coarse fix per coordinate [m];
         ``inf`` = no prior (the filter then starts uniform over the road).
+    lane_sigma : float or None
+        Lane-level prior [m]: the filter knows the road geometry and the lane
+        each vehicle drives in, and at every step weights its particles by
+        ``N(y; y_lane, lane_sigma^2)`` on the cross-road coordinate (the
+        bounds add the same ``1 / lane_sigma^2`` per step). ``None`` (the
+        default, or ``inf``) = off; a small value approximates a hard lane
+        constraint.
 
     Raises
     ------
@@ -252,6 +261,7 @@ class Scenario:
     lon: float = 0.0
     mask_deg: tuple[float, float] = (55.0, 85.0)
     prior_sigma: float = 10.0
+    lane_sigma: float | None = None
     _almanacs: tuple = field(default=(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -272,6 +282,9 @@ class Scenario:
             s(self, name, real(name, getattr(self, name), unit=unit, minimum=0.0, strict=False))
         prior = real("prior_sigma", self.prior_sigma, unit="m", minimum=0.0, allow_inf=True)
         s(self, "prior_sigma", prior)
+        if self.lane_sigma is not None:
+            lane = real("lane_sigma", self.lane_sigma, unit="m", minimum=0.0, allow_inf=True)
+            s(self, "lane_sigma", lane if math.isfinite(lane) else None)
         for name in ("alpha", "alpha_sat"):
             v = getattr(self, name)
             if v is None and name == "alpha_sat":
@@ -327,6 +340,10 @@ class Scenario:
     def satellite_alpha(self) -> float:
         """LOS fraction of the satellite readings."""
         return self.alpha if self.alpha_sat is None else self.alpha_sat
+
+    def lane_centres(self) -> NDArray[np.float64]:
+        """Cross-road coordinate ``y`` of each lane's centre [m], shape (n_lanes,)."""
+        return (np.arange(self.n_lanes) + 0.5) * self.lane_width
 
     @property
     def almanacs(self) -> tuple[tuple[Almanac, int], ...]:
@@ -584,7 +601,7 @@ def _initial_road(sc: Scenario, rng: np.random.Generator):
     jitter = rng.uniform(-1.0, 1.0, N) * min(sc.position_jitter, 0.45 * spacing)
     speed_noise = rng.standard_normal(N)
     x0 = np.tile(np.arange(V) * spacing, sc.n_lanes) + phase[lane] + jitter
-    y = (lane + 0.5) * sc.lane_width
+    y = sc.lane_centres()[lane]
     direction = np.asarray(sc.lane_directions)[lane]
     velocity = direction * np.maximum(sc.speed + sc.speed_spread * speed_noise, 0.0)
     return lane, np.column_stack([x0, y]), velocity
