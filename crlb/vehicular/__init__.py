@@ -18,6 +18,7 @@ module              holds
 ``_config``         :class:`RunConfig` and its sources (files, overrides, sweeps)
 ``_bounds``         :func:`scenario_bounds`, :func:`split_bounds`
 ``_persistent``     :func:`persistent_bounds` (persistent LOS/NLOS states)
+``_mirror``         :func:`mirror_study` (the mirror ambiguity over replicates)
 ``_experiment``     :func:`experiment`, :func:`run`, :func:`section6_task`
 ``_section6``       :func:`run_section6_sweep`, :func:`reduce_sweep`,
                     :func:`reduce_steps`
@@ -63,6 +64,7 @@ from ._gps_receiver import (
     ls_fixes,
     ls_track,
 )
+from ._mirror import MirrorStudy, mirror_study
 from ._persistent import PersistentBounds, link_runs, persistent_bounds
 from ._scenario import MPH, Scenario, Simulation, scenario_from_mapping, simulate
 from ._section6 import (
@@ -91,6 +93,7 @@ __all__ = [
     "FilterResult",
     "FilterSettings",
     "LsFixes",
+    "MirrorStudy",
     "PersistentBounds",
     "RunConfig",
     "Scenario",
@@ -107,6 +110,7 @@ __all__ = [
     "ls_track",
     "merge_config",
     "mirror_locked",
+    "mirror_study",
     "multinomial_resample",
     "parse_overrides",
     "persistent_bounds",
