@@ -12,9 +12,9 @@ as in :func:`scenario_bounds`; the Fisher matrix of all positions at all
 steps is banded in time (the band of ``c``), and its diagonal blocks are
 inverted by the sparse selected inversion of :mod:`crlb.linalg`.
 
-Only the full (smoothing) bound: the causal bound would need the
-correlation of every run truncated at every step. The full bound is a
-valid, lower, bound for the causal filter too.
+The causal (filtering) bound, on request, cuts every run at each step and
+factors the information so far once per step: ``O(T (2 N T)^3)``, for the
+reduced sizes of the figures.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from crlb._lib.frozen import freeze_arrays
 from crlb._lib.torus import min_image
 from crlb._lib.validate import integer
 from crlb.errors import InvalidParameterError
-from crlb.linalg import inverse_diagonal_blocks
+from crlb.linalg import dense_inverse_blocks, inverse_diagonal_blocks
 from crlb.noise import ExGaussian, Gaussian
 from crlb.persistence import CorrelationTable, run_information
 
@@ -58,6 +58,9 @@ class PersistentBounds:
         The RMS bound split into the network's common translation and the
         relative geometry, as in :func:`crlb.vehicular.split_bounds` [m]; NaN
         when ``F`` is singular.
+    causal_rmse, causal_cov : ndarray or None
+        The causal (filtering) bound, shapes (T, N) and (T, N, 2, 2), when
+        asked for (``causal=True``), else None.
     tables : dict
         The :class:`crlb.persistence.CorrelationTable` of each link class
         (``"veh"``, ``"sat"``), for reuse on other simulations with the same noise.
@@ -69,6 +72,8 @@ class PersistentBounds:
     full_cov: NDArray[np.float64]
     full_cm: NDArray[np.float64]
     full_rel: NDArray[np.float64]
+    causal_rmse: NDArray[np.float64] | None
+    causal_cov: NDArray[np.float64] | None
     tables: dict
     n_runs: int
 
@@ -136,13 +141,23 @@ def _tables(sim: Simulation, n_sequences: int, max_length: int, gen) -> dict:
     return out
 
 
-def persistent_information(sim: Simulation, tables: dict) -> NDArray[np.float64]:
-    """The dense Fisher matrix of all positions at all steps, order ``t 2N + [x_1..x_N, y..]``."""
+def persistent_information(
+    sim: Simulation, tables: dict, upto: int | None = None, runs: list | None = None
+) -> NDArray[np.float64]:
+    """Dense Fisher matrix of the positions of steps ``0..upto`` from the readings up to ``upto``.
+
+    Order ``t 2N + [x_1..x_N, y_1..y_N]``; ``upto = None`` is the last step. A run
+    that goes on after ``upto`` is cut there and gets the table of its cut length.
+    """
     sc = sim.scenario
-    T, N = sim.n_steps, sim.n_vehicles
+    T = sim.n_steps if upto is None else upto + 1
+    N = sim.n_vehicles
     n = 2 * N
     F = np.zeros((T * n, T * n))
-    for a, b, start, idx in link_runs(sim):
+    for a, b, start, idx in link_runs(sim) if runs is None else runs:
+        if start >= T:
+            continue
+        idx = idx[: T - start]
         steps = np.arange(start, start + idx.size)
         rows = _gradients(sim, idx, a, b, steps)
         ends = (a, N + a) if b >= N else (a, N + a, b, N + b)
@@ -163,12 +178,30 @@ def persistent_information(sim: Simulation, tables: dict) -> NDArray[np.float64]
     return F
 
 
+def _causal(sim: Simulation, tables: dict, runs: list):
+    """Causal bound: for each step, the last block of the inverse of the information so far."""
+    T, N = sim.n_steps, sim.n_vehicles
+    cov = np.empty((T, N, 2, 2))
+    ok = np.empty((T, N), dtype=bool)
+    for t in range(T):
+        F = persistent_information(sim, tables, upto=t, runs=runs)
+        blocks = t * 2 * N + np.column_stack([np.arange(N), N + np.arange(N)])
+        cov[t], ok[t] = dense_inverse_blocks(F, blocks)
+    return cov, ok
+
+
+def _rmse(cov, ok):
+    cov[~ok] = np.inf
+    return np.where(ok, np.sqrt(np.trace(cov, axis1=2, axis2=3)), np.inf)
+
+
 def persistent_bounds(
     sim: Simulation,
     *,
     n_sequences: int = 20000,
     max_length: int | None = None,
     tables: dict | None = None,
+    causal: bool = False,
     rng=None,
 ) -> PersistentBounds:
     r"""Full CRLB of a simulation whose LOS/NLOS states persist (module notes).
@@ -186,6 +219,11 @@ def persistent_bounds(
     tables : dict, optional
         ``{"veh": table, "sat": table}`` from an earlier result (same noise
         and ``rho``): no new simulation.
+    causal : bool
+        Also the causal (filtering) bound: for each step ``t`` the
+        information of the readings up to ``t`` (runs cut at ``t``, with the
+        tables of their cut lengths), one dense factorization per step
+        (``O(T (2 N T)^3)``).
     rng : seed or Generator, optional
         Seeds the tables' Monte Carlo.
 
@@ -201,8 +239,8 @@ def persistent_bounds(
 
     Notes
     -----
-    At ``rho = 0`` the tables are exactly ``g I`` and the bound equals
-    :func:`crlb.vehicular.scenario_bounds` (``full_rmse``).
+    At ``rho = 0`` the tables are exactly ``g I`` and the bounds equal
+    :func:`crlb.vehicular.scenario_bounds` (``full_rmse``, ``causal_rmse``).
 
     Examples
     --------
@@ -223,16 +261,19 @@ def persistent_bounds(
     max_length = T if max_length is None else integer("max_length", max_length, minimum=1)
     if tables is None:
         tables = _tables(sim, n_sequences, max_length, np.random.default_rng(rng))
-    F = persistent_information(sim, tables)
+    runs = link_runs(sim)
+    F = persistent_information(sim, tables, runs=runs)
     n = 2 * N
     blocks = np.array([[t * n + k, t * n + N + k] for t in range(T) for k in range(N)])
     cov, ok = inverse_diagonal_blocks(sp.csr_array(F), blocks)
-    cov = cov.reshape(T, N, 2, 2)
-    ok = ok.reshape(T, N)
-    cov[~ok] = np.inf
-    rmse = np.where(ok, np.sqrt(np.trace(cov, axis1=2, axis2=3)), np.inf)
+    cov, ok = cov.reshape(T, N, 2, 2), ok.reshape(T, N)
+    rmse = _rmse(cov, ok)
     cm, rel = _split(F, cov, T, N)
-    return PersistentBounds(rmse, cov, cm, rel, dict(tables), len(link_runs(sim)))
+    ccov = crmse = None
+    if causal:
+        ccov, cok = _causal(sim, tables, runs)
+        crmse = _rmse(ccov, cok)
+    return PersistentBounds(rmse, cov, cm, rel, crmse, ccov, dict(tables), len(runs))
 
 
 def _split(F, cov, T: int, N: int):

@@ -21,8 +21,11 @@ SMALL = dict(n_steps=6, vehicles_per_lane=2, radius=30.0)
 
 def test_independent_states_give_the_iid_bound_exactly():
     sim = simulate(Scenario(**SMALL), rng=0)
-    b = persistent_bounds(sim)
-    np.testing.assert_allclose(b.full_rmse, scenario_bounds(sim).full_rmse, rtol=1e-9)
+    b = persistent_bounds(sim, causal=True)
+    iid = scenario_bounds(sim)
+    np.testing.assert_allclose(b.full_rmse, iid.full_rmse, rtol=1e-9)
+    np.testing.assert_allclose(b.causal_rmse, iid.causal_rmse, rtol=1e-9)
+    assert persistent_bounds(sim).causal_rmse is None
     s = split_bounds(sim)
     np.testing.assert_allclose(b.full_cm, s["full_cm"], rtol=1e-9)
     np.testing.assert_allclose(b.full_rel, s["full_rel"], rtol=1e-7)
@@ -30,7 +33,8 @@ def test_independent_states_give_the_iid_bound_exactly():
 
 def test_persistent_information_is_psd_and_below_the_genie():
     sim = simulate(Scenario(**SMALL, los_persistence=0.9), rng=1)
-    b = persistent_bounds(sim, n_sequences=20000, rng=2)
+    b = persistent_bounds(sim, n_sequences=20000, causal=True, rng=2)
+    assert np.all(b.full_rmse <= b.causal_rmse * (1 + 1e-9))  # smoothing can only help
     F = persistent_information(sim, b.tables)
     np.testing.assert_allclose(F, F.T, rtol=0, atol=1e-12 * np.abs(F).max())
     assert np.linalg.eigvalsh(F).min() > 0.0  # PD: the prior and the INS on top of PSD links

@@ -13,8 +13,9 @@ persistent states (:func:`crlb.vehicular.persistent_bounds`, score
 correlations from 20000 simulated sequences per link class), in total and
 its relative part (the common translation removed), against the i.i.d.
 mixture bound that ignores the persistence (constant in rho). Right: the
-cooperative particle filter (1000 particles, 5 replicates) at rho = 0.5 and
-0.9 against the valid bound and the i.i.d. ones. The numbers are written to
+cooperative particle filter (1000 particles, 4 replicates) at rho = 0.5 and
+0.9 against the valid bounds (causal and full) and the i.i.d. ones (RMS
+over the replicates). The numbers are written to
 ``fig_persistence.json``.
 
 Run ``python figures/fig_persistence.py [OUT_DIR] [--quick]``.
@@ -41,7 +42,7 @@ from ._common import figure_main, save_figure
 
 RHOS = (0.0, 0.25, 0.5, 0.75, 0.9, 0.95)
 FILTER_RHOS = (0.5, 0.9)
-FULL = {"n_steps": 40, "sequences": 20000, "particles": 1000, "replicates": 5}
+FULL = {"n_steps": 40, "sequences": 20000, "particles": 1000, "replicates": 4}
 QUICK = {"n_steps": 8, "vehicles_per_lane": 2, "sequences": 2000, "particles": 100,
          "replicates": 1}  # fmt: skip
 
@@ -70,17 +71,20 @@ def bound_curve(scenario: dict, rhos, n_sequences: int, seed: int = 1) -> dict:
 
 def filter_runs(scenario: dict, rho: float, size: dict, seed: int = 7) -> dict:
     """Particle filter replicates at one rho with the valid and the i.i.d. bounds of each."""
-    out = {"rho": rho, "rmse": [], "persistent_full": [], "iid_full": [], "iid_causal": []}
+    out = {"rho": rho, "rmse": [], "persistent_full": [], "persistent_causal": [],
+           "iid_full": [], "iid_causal": []}  # fmt: skip
     tables = None
     for child in np.random.SeedSequence([seed, int(rho * 1000)]).spawn(size["replicates"]):
         cfg = {"seed": int(child.generate_state(1)[0]), "burn_in": 0, "baseline": False,
                "filter": {"n_particles": size["particles"]},
                "scenario": {**scenario, "los_persistence": rho}}  # fmt: skip
         ex = experiment(cfg)
-        b = persistent_bounds(ex.sim, n_sequences=size["sequences"], tables=tables, rng=child)
+        b = persistent_bounds(ex.sim, n_sequences=size["sequences"], tables=tables,
+                              causal=True, rng=child)  # fmt: skip
         tables = b.tables  # one table per link class, reused by every replicate
         out["rmse"].append(_rms(ex.errors))
         out["persistent_full"].append(_rms(b.full_rmse))
+        out["persistent_causal"].append(_rms(b.causal_rmse))
         out["iid_full"].append(_rms(ex.bounds.full_rmse))
         out["iid_causal"].append(_rms(ex.bounds.causal_rmse))
     return out
@@ -104,11 +108,14 @@ def _draw(curve: dict, runs: list[dict], quick: bool) -> Figure:
     for i, r in enumerate(runs):
         x = i + np.linspace(-0.1, 0.1, len(r["rmse"]))
         ax2.plot(x, r["rmse"], "o", color="k", ms=4, label="filter RMSE" if i == 0 else None)
-        for key, color, label in (("persistent_full", "tab:blue", "persistent full CRLB"),
-                                  ("iid_full", "tab:orange", "i.i.d. full CRLB"),
-                                  ("iid_causal", "tab:red", "i.i.d. causal CRLB")):  # fmt: skip
-            ax2.hlines(np.mean(r[key]), i - 0.3, i + 0.3, color=color,
-                       label=label if i == 0 else None)  # fmt: skip
+        for key, color, ls, label in (
+            ("persistent_causal", "tab:blue", "-", "persistent causal CRLB"),
+            ("persistent_full", "tab:blue", ":", "persistent full CRLB"),
+            ("iid_causal", "tab:red", "-", "i.i.d. causal CRLB"),
+            ("iid_full", "tab:red", ":", "i.i.d. full CRLB"),
+        ):  # fmt: skip
+            ax2.hlines(np.sqrt(np.mean(np.square(r[key]))), i - 0.3, i + 0.3, color=color,
+                       ls=ls, label=label if i == 0 else None)  # fmt: skip
     ax2.set_xticks(range(len(runs)), [f"rho = {r['rho']:g}" for r in runs])
     ax2.set_xlim(-0.5, len(runs) - 0.5)
     ax2.set_yscale("log")
