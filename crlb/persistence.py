@@ -202,8 +202,8 @@ def _gram(s: NDArray[np.float64]) -> ScoreCorrelation:
     s2 = s * s
     var = np.maximum(s2.T @ s2 / M - c * c, 0.0)
     c = 0.5 * (c + c[::-1, ::-1].T)  # c_{t t'} = c_{n-1-t', n-1-t}; still a PSD matrix
-    se = np.sqrt(var / M) / math.sqrt(2.0)  # the two halves are not independent: a
-    se = np.maximum(se, se[::-1, ::-1].T)  # conservative combination of the two SEs
+    se = np.sqrt(var / M)  # the SE of the mean of two correlated estimates is at most
+    se = np.maximum(se, se[::-1, ::-1].T)  # the larger of their two SEs
     tot = s.sum(axis=1) ** 2
     return ScoreCorrelation(c, se, float(tot.mean()), float(tot.std() / math.sqrt(M)), False, M)
 
