@@ -2,7 +2,7 @@
 
 Scenario: the paper's Section VI road (32 vehicles on a 100 m ring, 4
 lanes, alpha = 0.5, sigma_r = 1 m, tau = 5 m, satellites under the [55, 85]
-deg mask, the 10 m coarse fix), 40 steps (4 s) to keep the dense Fisher
+deg mask, the 10 m coarse fix), 30 steps (3 s) to keep the dense Fisher
 matrix of all steps small. Every link's LOS/NLOS state is a Markov chain
 with persistence rho (:class:`crlb.vehicular.Scenario`, ``los_persistence``);
 the simulations of all rho share their random numbers, so the geometry and
@@ -13,7 +13,7 @@ persistent states (:func:`crlb.vehicular.persistent_bounds`, score
 correlations from 20000 simulated sequences per link class), in total and
 its relative part (the common translation removed), against the i.i.d.
 mixture bound that ignores the persistence (constant in rho). Right: the
-cooperative particle filter (1000 particles, 4 replicates) at rho = 0.5 and
+cooperative particle filter (1000 particles, 3 replicates) at rho = 0.5 and
 0.9 against the valid bounds (causal and full) and the i.i.d. ones (RMS
 over the replicates). The numbers are written to
 ``fig_persistence.json``.
@@ -42,7 +42,7 @@ from ._common import figure_main, save_figure
 
 RHOS = (0.0, 0.25, 0.5, 0.75, 0.9, 0.95)
 FILTER_RHOS = (0.5, 0.9)
-FULL = {"n_steps": 40, "sequences": 20000, "particles": 1000, "replicates": 4}
+FULL = {"n_steps": 30, "sequences": 20000, "particles": 1000, "replicates": 3}
 QUICK = {"n_steps": 8, "vehicles_per_lane": 2, "sequences": 2000, "particles": 100,
          "replicates": 1}  # fmt: skip
 
