@@ -11,8 +11,8 @@ the noise draws are the same and only the states' persistence changes.
 Left: RMS over vehicles and steps of the full (smoothing) CRLB with
 persistent states (:func:`crlb.vehicular.persistent_bounds`, score
 correlations from 20000 simulated sequences per link class), in total and
-its relative part (the common translation removed), against the i.i.d.
-mixture bound that ignores the persistence (constant in rho). Right: the
+its relative part (the common translation removed), in per cent of the
+i.i.d. mixture bound that ignores the persistence (constant in rho). Right: the
 cooperative particle filter (1000 particles, 3 replicates) at rho = 0.5 and
 0.9 against the valid bounds (causal and full) and the i.i.d. ones (RMS
 over the replicates). The numbers are written to
@@ -94,28 +94,29 @@ def _draw(curve: dict, runs: list[dict], quick: bool) -> Figure:
     fig = Figure(figsize=(7.5, 3.4) if quick else (9.0, 3.8))
     ax, ax2 = fig.subplots(1, 2, width_ratios=(3, 2))
     rho = [r["rho"] for r in curve["persistent"]]
-    for key, color, label in (("full", "tab:blue", "RMS"), ("full_rel", "tab:green", "relative")):
-        ax.plot(rho, [r[key] for r in curve["persistent"]], "o-", color=color,
-                label=f"persistent states, {label}")  # fmt: skip
-        ax.axhline(curve["iid"][key], color=color, ls="--", lw=1.0,
-                   label=f"i.i.d. mixture bound, {label}")  # fmt: skip
+    for key, color, label in (("full", "tab:blue", "RMS"),
+                              ("full_rel", "tab:green", "relative part")):  # fmt: skip
+        change = [100.0 * (r[key] / curve["iid"][key] - 1.0) for r in curve["persistent"]]
+        ax.plot(rho, change, "o-", color=color,
+                label=f"{label} ({curve['iid'][key]:.2f} m i.i.d.)")  # fmt: skip
+    ax.axhline(0.0, color="k", lw=0.8)
     ax.set_xlabel("LOS/NLOS persistence rho")
-    ax.set_ylabel("full CRLB [m]")
-    ax.set_yscale("log")
-    ax.grid(True, which="both", alpha=0.3)
+    ax.set_ylabel("full CRLB vs the i.i.d. mixture bound [%]")
+    ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7, frameon=False)
     ax.set_title("the valid bound against rho", fontsize=9)
     for i, r in enumerate(runs):
         x = i + np.linspace(-0.1, 0.1, len(r["rmse"]))
         ax2.plot(x, r["rmse"], "o", color="k", ms=4, label="filter RMSE" if i == 0 else None)
-        for key, color, ls, label in (
-            ("persistent_causal", "tab:blue", "-", "persistent causal CRLB"),
-            ("persistent_full", "tab:blue", ":", "persistent full CRLB"),
-            ("iid_causal", "tab:red", "-", "i.i.d. causal CRLB"),
-            ("iid_full", "tab:red", ":", "i.i.d. full CRLB"),
+        for key, color, ls, side, label in (
+            ("persistent_causal", "tab:blue", "-", -1, "persistent causal CRLB"),
+            ("persistent_full", "tab:blue", ":", -1, "persistent full CRLB"),
+            ("iid_causal", "tab:red", "-", 1, "i.i.d. causal CRLB"),
+            ("iid_full", "tab:red", ":", 1, "i.i.d. full CRLB"),
         ):  # fmt: skip
-            ax2.hlines(np.sqrt(np.mean(np.square(r[key]))), i - 0.3, i + 0.3, color=color,
-                       ls=ls, label=label if i == 0 else None)  # fmt: skip
+            lo, hi = (i - 0.35, i) if side < 0 else (i, i + 0.35)
+            ax2.hlines(np.sqrt(np.mean(np.square(r[key]))), lo, hi, color=color, ls=ls,
+                       label=label if i == 0 else None)  # fmt: skip
     ax2.set_xticks(range(len(runs)), [f"rho = {r['rho']:g}" for r in runs])
     ax2.set_xlim(-0.5, len(runs) - 0.5)
     ax2.set_yscale("log")
@@ -125,6 +126,12 @@ def _draw(curve: dict, runs: list[dict], quick: bool) -> Figure:
     ax2.set_title("particle filter against the bounds", fontsize=9)
     fig.tight_layout()
     return fig
+
+
+def redraw(numbers: str | Path, out_dir: str | Path) -> list[Path]:
+    """Draw the figure again from a ``fig_persistence.json`` written by :func:`main`."""
+    d = json.loads(Path(numbers).read_text())
+    return save_figure(_draw(d["bounds"], d["filter"], False), out_dir, "fig_persistence")
 
 
 def main(out_dir: str | Path, quick: bool = False) -> list[Path]:
