@@ -7,7 +7,7 @@ scenario and filter seeds with and without the lane prior, common random
 numbers) and reports, per replicate, the filter's error, the vehicles
 mirror-locked at the last step (:func:`crlb.vehicular.mirror_locked`, from
 the truth) and how often the filter's own detector
-(:attr:`crlb.vehicular.FilterResult.mirror`, no truth) fires on the
+(``mirror`` of :class:`crlb.vehicular.FilterResult`, no truth) fires on the
 mirror-locked vehicle-steps and on the others.
 """
 
