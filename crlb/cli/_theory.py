@@ -13,6 +13,7 @@ import numpy as np
 from crlb._lib.jsonio import json_ready
 
 from ._common import add_noise_flags, bounds_text, emit, noise_components, noise_mixture
+from ._fit import add_fit_flags, bound_noise, run_g_fit
 
 __all__ = [
     "add_bound",
@@ -29,11 +30,15 @@ __all__ = [
 def add_g(p: argparse.ArgumentParser) -> None:
     add_noise_flags(p, alpha_many=True)
     p.add_argument("--derivative", action="store_true", help="also print dg/dalpha (Fig. 5(b))")
+    add_fit_flags(p)
     p.add_argument("--json", action="store_true", help="machine-readable output")
 
 
 def run_g(args: argparse.Namespace) -> None:
     from crlb.information import los_nlos_information
+
+    if args.fit:
+        return run_g_fit(args)
 
     los, nlos = noise_components(args)
     g, dg = los_nlos_information(np.asarray(args.alpha, dtype=float), los, nlos, derivative=True)
@@ -70,6 +75,7 @@ def add_bound(p: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="TOML/JSON file mapping link_class -> noise model (overrides the flags)",
     )
+    add_fit_flags(p, bound=True)
     p.add_argument(
         "--allow-singular",
         action="store_true",
@@ -89,11 +95,19 @@ def run_bound(args: argparse.Namespace) -> None:
     from crlb.noise import load_noise_file
 
     G = read_network(args.network)
-    noise = load_noise_file(args.noise_file) if args.noise_file else noise_mixture(args.alpha, args)
+    fitted, header = None, ""
+    if args.noise_fit:
+        noise, fitted, header = bound_noise(args, G)
+    else:
+        noise = (
+            load_noise_file(args.noise_file) if args.noise_file else noise_mixture(args.alpha, args)
+        )
     b = network_bounds(G, noise, sparse=args.sparse, allow_singular=args.allow_singular)
     payload = b.to_dict()
     payload["network"] = args.network
-    emit(args, payload, bounds_text(b))
+    if fitted is not None:
+        payload["noise_fit"] = fitted
+    emit(args, payload, header + bounds_text(b))
 
 
 def add_mobile(p: argparse.ArgumentParser) -> None:
@@ -110,6 +124,16 @@ def add_mobile(p: argparse.ArgumentParser) -> None:
     ins.add_argument(
         "--sigma-displacement", type=float, metavar="M", help="displacement noise per step [m]"
     )
+    mot = p.add_argument_group("motion model instead of the INS random walk (crlb.motion)")
+    mot.add_argument(
+        "--motion",
+        choices=["cv", "ca"],
+        help="nearly constant velocity or acceleration; needs --q and --dt, and takes "
+        "--sigma-ins as INS velocity readings [m/s]",
+    )
+    mot.add_argument(
+        "--q", type=float, metavar="Q", help="noise spectral density [m^2/s^3 (cv), m^2/s^5 (ca)]"
+    )
     which = p.add_mutually_exclusive_group()
     which.add_argument("--full-only", action="store_true", help="only the smoothing bound")
     which.add_argument("--causal-only", action="store_true", help="only the filtering bound")
@@ -121,6 +145,17 @@ def run_mobile(args: argparse.Namespace) -> None:
     from crlb.noise import load_noise_file
 
     noise = load_noise_file(args.noise_file) if args.noise_file else noise_mixture(args.alpha, args)
+    if args.motion is not None:
+        from crlb.network import extract_links
+
+        graphs, _ = crlb.mobile.read_mobile(args.scenario)
+        model = _motion_model(args, extract_links(graphs[0]).dim if graphs else 2)
+        b = crlb.mobile.mobile_bounds(
+            graphs, noise, motion=model, smoothing=not args.causal_only, causal=not args.full_only
+        )
+        payload = {"file": args.scenario, **b.to_dict()}
+        emit(args, payload, crlb.mobile.mobile_summary(payload))
+        return
     payload = crlb.mobile.run_mobile(
         args.scenario,
         noise,
@@ -131,6 +166,20 @@ def run_mobile(args: argparse.Namespace) -> None:
         causal=not args.full_only,
     )
     emit(args, payload, crlb.mobile.mobile_summary(payload))
+
+
+def _motion_model(args: argparse.Namespace, dim: int):
+    from crlb.errors import InvalidParameterError
+    from crlb.motion import constant_acceleration, constant_velocity
+
+    if args.q is None or args.dt is None or args.sigma_displacement is not None:
+        raise InvalidParameterError(
+            f"--motion {args.motion} needs --q and --dt (and takes --sigma-ins as velocity "
+            "readings, not --sigma-displacement)",
+            param="--motion",
+        )
+    make = constant_velocity if args.motion == "cv" else constant_acceleration
+    return make(args.q, args.dt, dim, sigma_ins=args.sigma_ins)
 
 
 def add_derive(p: argparse.ArgumentParser) -> None:
