@@ -17,6 +17,8 @@ module              holds
 ``_gps_receiver``   :func:`ls_fixes`, :func:`ls_track` (the LS baseline)
 ``_config``         :class:`RunConfig` and its sources (files, overrides, sweeps)
 ``_bounds``         :func:`scenario_bounds`, :func:`split_bounds`
+``_persistent``     :func:`persistent_bounds` (persistent LOS/NLOS states)
+``_mirror``         :func:`mirror_study` (the mirror ambiguity over replicates)
 ``_experiment``     :func:`experiment`, :func:`run`, :func:`section6_task`
 ``_section6``       :func:`run_section6_sweep`, :func:`reduce_sweep`,
                     :func:`reduce_steps`
@@ -37,6 +39,7 @@ from ._experiment import (
     Experiment,
     error_vectors,
     experiment,
+    mirror_locked,
     position_errors,
     run,
     save_run,
@@ -61,6 +64,8 @@ from ._gps_receiver import (
     ls_fixes,
     ls_track,
 )
+from ._mirror import MirrorStudy, mirror_study
+from ._persistent import PersistentBounds, link_runs, persistent_bounds
 from ._scenario import MPH, Scenario, Simulation, scenario_from_mapping, simulate
 from ._section6 import (
     FULL_REPLICATES,
@@ -88,6 +93,8 @@ __all__ = [
     "FilterResult",
     "FilterSettings",
     "LsFixes",
+    "MirrorStudy",
+    "PersistentBounds",
     "RunConfig",
     "Scenario",
     "Simulation",
@@ -96,13 +103,17 @@ __all__ = [
     "config_from_params",
     "error_vectors",
     "experiment",
+    "link_runs",
     "link_update",
     "load_config",
     "ls_fixes",
     "ls_track",
     "merge_config",
+    "mirror_locked",
+    "mirror_study",
     "multinomial_resample",
     "parse_overrides",
+    "persistent_bounds",
     "position_errors",
     "reduce_steps",
     "reduce_sweep",
