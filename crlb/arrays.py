@@ -36,7 +36,6 @@ import networkx as nx
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial import cKDTree
 
 from crlb._lib.frozen import freeze_arrays
 from crlb._lib.nodelink import MAX_COORDINATE
@@ -418,6 +417,8 @@ def radius_network(
 
 def _pairs_within(P: NDArray[np.float64], R: float, box: NDArray[np.float64] | None):
     """Pairs ``i < j`` with (minimum-image) distance <= R."""
+    from scipy.spatial import cKDTree  # not at import: reading a network does not need it
+
     if box is None:
         tree = cKDTree(P)
     else:

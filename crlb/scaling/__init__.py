@@ -18,6 +18,7 @@ factorization (:func:`law_spectrum`).
 
 from typing import TYPE_CHECKING
 
+from crlb._lib.jit import announce_compilation
 from crlb._lib.lazy import lazy_attributes
 
 from ._coverage import (
@@ -145,5 +146,8 @@ _MODULES = {
     ),
 }
 __getattr__, __dir__ = lazy_attributes(
-    __name__, {name: mod for mod, names in _MODULES.items() for name in names}, globals()
+    __name__,
+    {name: mod for mod, names in _MODULES.items() for name in names},
+    globals(),
+    on_load=lambda _: announce_compilation(__name__, "the scaling-law kernels", seconds="10 s"),
 )
