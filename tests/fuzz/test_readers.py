@@ -22,7 +22,7 @@ from crlb import read_mobile, read_network
 from crlb.cli._design import _points
 from crlb.gnss import Almanac, positions, read_yuma
 from crlb.network import extract_links, network_from_data
-from crlb.noise import NoiseModel, load_noise_file
+from crlb.noise import NoiseModel, load_noise_file, read_errors
 from crlb.vehicular import RunConfig, load_config
 
 from . import _samples
@@ -64,6 +64,15 @@ def _check_points(P):
     assert P.ndim == 2 and P.shape[1] == 2 and np.all(np.isfinite(P))
 
 
+ERRORS_CSV = b"error_m,los\n0.12,1\n3.80,0\n-0.4,los\n2.2,nlos\n"
+
+
+def _check_errors(result) -> None:
+    errors, labels = result
+    assert errors.ndim == 1 and errors.size >= 1 and np.isfinite(errors).all()
+    assert labels is None or (labels.dtype == bool and labels.shape == errors.shape)
+
+
 READERS = {
     "network": (".json", _samples.NETWORK, read_network, _check_network),
     "mobile": (".json", _samples.MOBILE, read_mobile, _check_mobile),
@@ -74,6 +83,7 @@ READERS = {
     "config-yaml": (".yaml", _samples.CONFIG_YAML, load_config, _check_config),
     "yuma": (".alm", _samples.YUMA, read_yuma, _almanac_is_valid),
     "points": (".json", _samples.POINTS, lambda p: _points(str(p), "--anchors"), _check_points),
+    "errors-csv": (".csv", ERRORS_CSV, read_errors, _check_errors),
 }
 
 
