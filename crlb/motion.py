@@ -93,6 +93,7 @@ from crlb.linalg import (
     check_rtol,
     dense_inverse_blocks,
     identifiable,
+    information_eigh,
     uncertain_pivots,
 )
 
@@ -600,17 +601,8 @@ class _Link:
         """``U (Lambda^{-1} + U^T Q U)^{-1} U^T`` for ``M = U Lambda U^T`` (Woodbury), with the
         eigenvalues at round-off level (``<= CERT eps lambda_max``) taken as the zeros they are."""
         P = np.zeros_like(M)
-        seen = np.flatnonzero(np.diag(M) > 0)  # a zero row stays exactly zero
-        if seen.size == 0:
-            return P
-        S = M[np.ix_(seen, seen)]
-        lam, V = np.linalg.eigh(0.5 * (S + S.T))
-        if lam[0] < -1e-10 * float(np.max(np.diag(S))):  # the test of check_psd_blocks
-            raise InvalidParameterError(
-                f"the information at step t = {step} is not positive semidefinite "
-                f"(eigenvalue {lam[0]:.3g})"
-            )
-        keep = lam > CERT * EPS * lam[-1]
+        seen, lam, V = information_eigh(M, step)  # refuses a matrix that is not PSD
+        keep = lam > 0
         if not keep.any():
             return P
         U, lam = V[:, keep], lam[keep]

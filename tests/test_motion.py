@@ -422,3 +422,16 @@ def test_units_do_not_matter(order):
     assert _rel(b_s.full_cov, b_ms.full_cov) < RTOL
     assert _rel(b_s.causal_cov, b_ms.causal_cov) < RTOL
     assert _rel(b_s.full_velocity_cov, b_ms.full_velocity_cov * 1e6) < RTOL  # (m/ms)^2 -> (m/s)^2
+
+
+def test_weak_link_path_refuses_information_with_a_negative_diagonal():
+    """The eigenvalue path of a link (weak Q against M) must not read a negative row as "unseen"."""
+    from crlb.errors import InvalidParameterError
+    from crlb.motion import _Link
+
+    link = _Link(np.eye(2), np.eye(2), 1)
+    M = np.diag([4.0, -1.0])
+    with pytest.raises(InvalidParameterError, match="step t = 3 is not positive semidefinite"):
+        link._through_eigen(M, 3)
+    P = link._through_eigen(np.diag([4.0, 0.0]), 3)  # a zero row stays exactly zero
+    np.testing.assert_allclose(P, np.diag([4.0 / 5.0, 0.0]), rtol=1e-15)

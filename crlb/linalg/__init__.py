@@ -31,6 +31,7 @@ from ._blocktridiag import (
     block_tridiagonal_matrix,
     check_psd_blocks,
     filtered_information,
+    information_eigh,
     marginal_covariances,
     smoothed_information,
 )
@@ -76,6 +77,7 @@ __all__ = [
     "elimination_tree",
     "filtered_information",
     "identifiable",
+    "information_eigh",
     "inverse_diagonal_blocks",
     "marginal_covariances",
     "nested_dissection",

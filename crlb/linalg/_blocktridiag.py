@@ -284,9 +284,37 @@ def _solve_large(c: NDArray[np.float64], M: NDArray[np.float64]):
 WEAK_LINK = 1e-6
 
 
-def _through_scalar_link(M: NDArray[np.float64], q: float, step: int) -> NDArray[np.float64]:
-    """``q (M + q I)^{-1} M`` by the eigenvalues of ``M`` (see :func:`_through_link`)."""
-    P = np.zeros_like(M)
+def information_eigh(M: NDArray[np.float64], step: int):
+    """The eigenpairs of an information matrix's observed part, round-off zeros made exact.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n)
+        A symmetric positive semidefinite information matrix.
+    step : int
+        The time step, named in the error.
+
+    Returns
+    -------
+    seen : ndarray of int
+        The rows with a positive diagonal (the others carry no information and
+        stay exactly zero).
+    lam, V : ndarray
+        Eigenvalues and eigenvectors of ``M[seen, seen]``, eigenvalues at
+        round-off level (``<= CERT eps lambda_max``) set to 0.
+
+    Raises
+    ------
+    InvalidParameterError
+        ``M`` has a negative diagonal entry or an eigenvalue below
+        ``-1e-10 max diag`` (the test of :func:`check_psd_blocks`).
+
+    Examples
+    --------
+    >>> seen, lam, V = information_eigh(np.diag([2.0, 0.0, 1e-30]), step=1)
+    >>> seen.tolist(), lam.tolist()
+    ([0, 2], [0.0, 2.0])
+    """
     diag = np.diag(M)
     if np.any(diag < 0):
         k = int(np.argmin(diag))
@@ -296,7 +324,7 @@ def _through_scalar_link(M: NDArray[np.float64], q: float, step: int) -> NDArray
         )
     seen = np.flatnonzero(diag > 0)  # a zero row stays exactly zero (no information)
     if seen.size == 0:
-        return P
+        return seen, np.zeros(0), np.zeros((0, 0))
     S = M[np.ix_(seen, seen)]
     lam, V = np.linalg.eigh(0.5 * (S + S.T))
     if lam[0] < -1e-10 * float(np.max(np.diag(S))):  # the test of check_psd_blocks
@@ -305,6 +333,15 @@ def _through_scalar_link(M: NDArray[np.float64], q: float, step: int) -> NDArray
             f"(eigenvalue {lam[0]:.3g})"
         )
     lam = np.where(lam > CERT * EPS * lam[-1], lam, 0.0)  # round-off of a zero: no information
+    return seen, lam, V
+
+
+def _through_scalar_link(M: NDArray[np.float64], q: float, step: int) -> NDArray[np.float64]:
+    """``q (M + q I)^{-1} M`` by the eigenvalues of ``M`` (see :func:`_through_link`)."""
+    P = np.zeros_like(M)
+    seen, lam, V = information_eigh(M, step)
+    if seen.size == 0:
+        return P
     with np.errstate(under="ignore"):
         Ps = (V * (q * lam / (lam + q))) @ V.T
     Ps = 0.5 * (Ps + Ps.T)
