@@ -45,9 +45,8 @@ _LAZY: dict[str, tuple[str, ...]] = {
         "ins_information",
         "mobile_bounds",
         "mobile_fisher",
-        "read_mobile",
-        "write_mobile",
     ),
+    ".mobile_files": ("read_mobile", "write_mobile"),
     ".network": ("agents", "anchors", "random_network", "read_network", "write_network"),
     ".noise": (
         "ExGaussian",
@@ -96,9 +95,8 @@ if TYPE_CHECKING:  # what type checkers and IDEs see; at run time the table abov
         ins_information,
         mobile_bounds,
         mobile_fisher,
-        read_mobile,
-        write_mobile,
     )
+    from .mobile_files import read_mobile, write_mobile
     from .network import agents, anchors, random_network, read_network, write_network
     from .noise import (
         ExGaussian,

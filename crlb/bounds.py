@@ -41,6 +41,7 @@ from __future__ import annotations
 
 from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import networkx as nx
 import numpy as np
@@ -53,6 +54,9 @@ from crlb._lib.validate import integer
 from crlb.linalg import DEFAULT_RTOL, check_rtol, dense_inverse_blocks
 
 from .errors import InvalidParameterError, NotLocalizableError
+
+if TYPE_CHECKING:
+    from .network import Links
 
 __all__ = ["PositionBounds", "network_bounds", "position_bounds", "rmse_summary"]
 
@@ -479,7 +483,7 @@ def network_bounds(
     True
     """
     from .fisher import links_fisher
-    from .network import component_report, extract_links
+    from .network import extract_links
     from .nuisance import has_nuisance, links_joint_fisher
 
     check_rtol(rtol)
@@ -506,7 +510,6 @@ def _joint_bounds(F, layout, links, allow_singular: bool, rtol: float) -> Positi
     the clock bound at once; an agent is localizable iff every coordinate of
     its block is identifiable.
     """
-    from .network import component_report
 
     N, d = layout.n_agents, layout.dim
     cov, ok = _block_inverse(F, layout.blocks(), rtol)
@@ -538,4 +541,29 @@ def _joint_bounds(F, layout, links, allow_singular: bool, rtol: float) -> Positi
         clock_rmse=clock,
         uncertain_anchors=anchors,
         anchor_covariance=np.ascontiguousarray(cov[N:, :d, :d]),
+    )
+
+
+def component_report(links: Links) -> str:
+    """Explain why agents cannot be localized: components without any anchor link."""
+    N = links.n_agents
+    both = links.m >= 0
+    adj = nx.Graph()
+    adj.add_nodes_from(range(N))
+    adj.add_edges_from(zip(links.k[both].tolist(), links.m[both].tolist()))
+    anchored = np.zeros(N, dtype=bool)
+    anchored[links.k[~both]] = True
+    orphan = [
+        links.agents[i]
+        for comp in nx.connected_components(adj)
+        if not anchored[list(comp)].any()
+        for i in sorted(comp)
+    ]
+    if orphan:
+        shown = ", ".join(repr(a) for a in orphan[:10])
+        more = " ..." if len(orphan) > 10 else ""
+        return f"agents with no path to any anchor (a translation is unobservable): {shown}{more}"
+    return (
+        "every component reaches an anchor, so the geometry is degenerate "
+        "(too few links or anchors per agent, or collinear nodes)"
     )

@@ -77,24 +77,19 @@ Examples
 
 from __future__ import annotations
 
-import json
 from collections.abc import Hashable, Mapping
 from dataclasses import dataclass
 from itertools import chain
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import networkx as nx
 import numpy as np
 from numpy.typing import NDArray
 
-from crlb._lib.files import MAX_DATA_BYTES, read_json
-from crlb._lib.jsonio import numpy_default
 from crlb._lib.nodelink import (
     MAX_COORDINATE,
     anchor_flag,
     edge_number,
-    graph_from_node_link,
     position,
     sigma_attribute,
     torus_sides,
@@ -105,6 +100,7 @@ from crlb._lib.validate import integer, positive
 
 from .errors import InvalidNetworkError, InvalidParameterError
 from .measurements import Modality, default_modalities
+from .network_files import read_network, write_network
 
 if TYPE_CHECKING:
     from .arrays import ArrayNetwork
@@ -881,112 +877,3 @@ def random_network(
     )
     G.add_edges_from(net.edges.tolist())
     return G
-
-
-def write_network(G: nx.Graph, path: str | Path) -> None:
-    """Write ``G`` as networkx node-link JSON (positions become lists)."""
-    data = nx.node_link_data(G, edges="edges")
-    Path(path).write_text(json.dumps(data, indent=1, default=numpy_default))
-
-
-def read_network(path: str | Path) -> nx.Graph:
-    """Read a networkx node-link JSON file (``"edges"`` or the older ``"links"`` key).
-
-    Every part is checked before the graph is built (see "Files" in the module
-    notes); the file may be at most 512 MiB.
-
-    Parameters
-    ----------
-    path : str or Path
-        The file, UTF-8 JSON as :func:`write_network` writes it.
-
-    Returns
-    -------
-    networkx.Graph
-        Or ``DiGraph``, ``MultiGraph``, ``MultiDiGraph`` as the file says;
-        ``pos`` as tuples of floats.
-
-    Raises
-    ------
-    InvalidNetworkError
-        The file cannot be read or decoded, is not valid JSON (``exc.line``
-        and ``exc.column`` set) or breaks a rule of the node-link format or
-        of the attributes: the message names the file, the key path and the
-        node or edge, and so do the fields ``path``, ``param``, ``node`` and
-        ``edge``.
-
-    Examples
-    --------
-    >>> import pathlib, tempfile
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "net.json"
-    >>> _ = p.write_text('{"nodes": [{"id": 0, "pos": [0, 0]}, {"id": 0, "pos": [5, 5]}], '
-    ...                  '"edges": []}')
-    >>> try:
-    ...     read_network(p)
-    ... except InvalidNetworkError as exc:
-    ...     print(exc.param, exc.node, "|", str(exc).split(": ", 2)[2])
-    nodes[1].id 0 | a second node with the id 0 (the first is nodes[0]); node ids must be unique
-    """
-    data = read_json(path, error=InvalidNetworkError, limit=MAX_DATA_BYTES, what="network file")
-    return network_from_data(data, source=str(path))
-
-
-def network_from_data(data: Mapping, source: str = "<data>", *, prefix: str = "") -> nx.Graph:
-    """Build a graph from a node-link mapping, checking every part of it (as :func:`read_network`).
-
-    Parameters
-    ----------
-    data : mapping
-        A node-link document (``networkx.node_link_data`` output).
-    source : str, optional
-        The file it was read from, for messages and ``exc.path``; ``"<data>"``
-        for data given in Python.
-    prefix : str, optional
-        Key path of the document within that file (``"graphs[2]"``).
-
-    Returns
-    -------
-    networkx.Graph
-
-    Raises
-    ------
-    InvalidNetworkError
-        See :func:`read_network`.
-    """
-    return graph_from_node_link(
-        data,
-        path=None if source == "<data>" else source,
-        prefix=prefix,
-        numeric_edge_keys=_NUMERIC_EDGE_KEYS,
-    )
-
-
-#: Edge attributes that the default measurement models read as numbers.
-_NUMERIC_EDGE_KEYS = tuple(
-    sorted({k for model in default_modalities().values() for k in model.edge_params})
-)
-
-
-def component_report(links: Links) -> str:
-    """Explain why agents cannot be localized: components without any anchor link."""
-    N = links.n_agents
-    both = links.m >= 0
-    adj = nx.Graph()
-    adj.add_nodes_from(range(N))
-    adj.add_edges_from(zip(links.k[both].tolist(), links.m[both].tolist()))
-    anchored = np.zeros(N, dtype=bool)
-    anchored[links.k[~both]] = True
-    orphan = [
-        links.agents[i]
-        for comp in nx.connected_components(adj)
-        if not anchored[list(comp)].any()
-        for i in sorted(comp)
-    ]
-    if orphan:
-        shown = ", ".join(repr(a) for a in orphan[:10])
-        more = " ..." if len(orphan) > 10 else ""
-        return f"agents with no path to any anchor (a translation is unobservable): {shown}{more}"
-    return (
-        "every component reaches an anchor, so the geometry is degenerate "
-        "(too few links or anchors per agent, or collinear nodes)"
-    )

@@ -40,11 +40,8 @@ from crlb.mobile import (
     ins_information,
     mobile_bounds,
     mobile_fisher,
-    mobile_summary,
-    read_mobile,
-    run_mobile,
-    write_mobile,
 )
+from crlb.mobile_files import mobile_summary, read_mobile, run_mobile, write_mobile
 
 ROOT = Path(__file__).resolve().parents[1]
 FULL = os.environ.get("CRLB_FULL") == "1"

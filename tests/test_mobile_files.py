@@ -1,4 +1,4 @@
-"""Mobile scenario files (crlb.mobile.read_mobile): read and checked as network files are."""
+"""Mobile scenario files (crlb.mobile_files.read_mobile): read and checked as network files are."""
 
 from __future__ import annotations
 

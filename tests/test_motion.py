@@ -387,7 +387,7 @@ def test_cli_mobile_motion(tmp_path, capsys):
     """``crlb mobile FILE --motion cv --q Q --dt DT`` gives the library's bound."""
     import json
 
-    from crlb.mobile import write_mobile
+    from crlb.mobile_files import write_mobile
     from crlb.noise import paper_mixture
     from tests.cli import run
 

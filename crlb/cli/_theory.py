@@ -152,7 +152,7 @@ def add_mobile(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "scenario",
         help='JSON file {"dt": s, "sigma_ins": m/s, "graphs": [node-link graph, ...]} '
-        "(crlb.mobile.write_mobile)",
+        "(crlb.mobile_files.write_mobile)",
     )
     add_noise_flags(p)
     p.add_argument("--noise-file", metavar="FILE", help="TOML/JSON: link_class -> noise model")
@@ -180,21 +180,22 @@ def add_mobile(p: argparse.ArgumentParser) -> None:
 
 def run_mobile(args: argparse.Namespace) -> None:
     import crlb.mobile
+    import crlb.mobile_files
     from crlb.noise import load_noise_file
 
     noise = load_noise_file(args.noise_file) if args.noise_file else noise_mixture(args.alpha, args)
     if args.motion is not None:
         from crlb.network import extract_links
 
-        graphs, _ = crlb.mobile.read_mobile(args.scenario)
+        graphs, _ = crlb.mobile_files.read_mobile(args.scenario)
         model = _motion_model(args, extract_links(graphs[0]).dim if graphs else 2)
         b = crlb.mobile.mobile_bounds(
             graphs, noise, motion=model, smoothing=not args.causal_only, causal=not args.full_only
         )
         payload = {"file": args.scenario, **b.to_dict()}
-        emit(args, payload, crlb.mobile.mobile_summary(payload))
+        emit(args, payload, crlb.mobile_files.mobile_summary(payload))
         return
-    payload = crlb.mobile.run_mobile(
+    payload = crlb.mobile_files.run_mobile(
         args.scenario,
         noise,
         sigma_ins=args.sigma_ins,
@@ -203,7 +204,7 @@ def run_mobile(args: argparse.Namespace) -> None:
         smoothing=not args.causal_only,
         causal=not args.full_only,
     )
-    emit(args, payload, crlb.mobile.mobile_summary(payload))
+    emit(args, payload, crlb.mobile_files.mobile_summary(payload))
 
 
 def _motion_model(args: argparse.Namespace, dim: int):

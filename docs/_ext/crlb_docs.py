@@ -40,6 +40,7 @@ API_MODULES = (
     "crlb.fisher",
     "crlb.bounds",
     "crlb.mobile",
+    "crlb.mobile_files",
     "crlb.linalg",
     "crlb.scaling",
     "crlb.design",

@@ -71,7 +71,7 @@ def test_derive_prints_text_and_latex(capsys, tmp_path, theorem):
 
 
 def test_mobile_command(tmp_path, capsys):
-    from crlb.mobile import write_mobile
+    from crlb.mobile_files import write_mobile
 
     graphs = [random_network(5, 3, radius=60.0, size=100.0, rng=t) for t in range(4)]
     path = tmp_path / "mob.json"
@@ -106,7 +106,7 @@ def test_g_at_extreme_magnitudes(capsys):
 
 
 def test_mobile_refuses_an_ins_outside_the_float_range(tmp_path, capsys):
-    from crlb.mobile import write_mobile
+    from crlb.mobile_files import write_mobile
 
     graphs = [random_network(5, 3, radius=60.0, size=100.0, rng=t) for t in range(3)]
     path = tmp_path / "mob.json"

@@ -21,7 +21,8 @@ from hypothesis import strategies as st
 from crlb import read_mobile, read_network
 from crlb.cli._design import _points
 from crlb.gnss import Almanac, positions, read_yuma
-from crlb.network import extract_links, network_from_data
+from crlb.network import extract_links
+from crlb.network_files import network_from_data
 from crlb.noise import NoiseModel, load_noise_file, read_errors
 from crlb.vehicular import RunConfig, load_config
 
