@@ -12,16 +12,21 @@ its first call without a message.
 Only numba's cache index is read (the same check numba makes before
 compiling); if numba's internals ever change shape the check stays silent
 rather than fail.
+
+:func:`plain_python` is the other half of keeping the first run short: the
+same kernels run by the interpreter, for problems so small that compiling
+them would cost more than running them slowly.
 """
 
 from __future__ import annotations
 
+import functools
 import sys
 from collections.abc import Iterable
-from types import ModuleType
+from types import FunctionType, ModuleType, SimpleNamespace
 from typing import Any, TextIO
 
-__all__ = ["announce_compilation", "cold_kernels"]
+__all__ = ["announce_compilation", "cold_kernels", "plain_python"]
 
 _checked: set[int] = set()  # id() of dispatchers already looked at in this process
 
@@ -121,3 +126,45 @@ def announce_compilation(
         flush=True,
     )
     return True
+
+
+@functools.cache
+def plain_python(*modules: ModuleType) -> SimpleNamespace:
+    """The numba kernels of ``modules`` as plain Python functions: same code, nothing compiled.
+
+    Each ``@njit`` function becomes its ``py_func`` with its globals rebound,
+    so that the kernels it calls (of any of ``modules``) run interpreted too;
+    every other global (``np``, constants) is the module's own. For a small
+    input the interpreted kernel is faster than compiling it on a fresh
+    install, and gives the same result (the tests compare both).
+
+    Parameters
+    ----------
+    *modules : module
+        Modules holding ``@njit`` kernels; later modules' names shadow earlier ones.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        One attribute per kernel, by its name.
+
+    Examples
+    --------
+    >>> import json
+    >>> vars(plain_python(json))  # no numba kernels there
+    {}
+    """
+    from numba.core.dispatcher import Dispatcher
+
+    names: dict[str, Any] = {}
+    for module in modules:
+        names.update(vars(module))
+    twins = {
+        name: FunctionType(
+            obj.py_func.__code__, names, name, obj.py_func.__defaults__, obj.py_func.__closure__
+        )
+        for name, obj in names.items()
+        if isinstance(obj, Dispatcher)
+    }
+    names.update(twins)  # calls between kernels now reach the twins
+    return SimpleNamespace(**twins)

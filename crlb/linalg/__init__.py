@@ -88,10 +88,10 @@ __all__ = [
 ]
 
 # the numba modules load on first use, so that `import crlb` stays light
-_ordering = ("cholesky_nnz", "column_counts", "elimination_tree", "nested_dissection", "postorder")
+_ORDERING = ("cholesky_nnz", "column_counts", "elimination_tree", "nested_dissection", "postorder")
 __getattr__, __dir__ = lazy_attributes(
     __name__,
-    {**dict.fromkeys(_ordering, "._ordering"), "inverse_diagonal_blocks": "._selinv"},
+    {**dict.fromkeys(_ORDERING, "._ordering"), "inverse_diagonal_blocks": "._selinv"},
     globals(),
     on_load=lambda _: announce_compilation(__name__, "the sparse kernels", seconds="25 s"),
 )

@@ -4,13 +4,15 @@ The dense work on the fronts is LAPACK / BLAS-3 (:mod:`crlb.linalg._blas`);
 most fronts of a planar network are small (a few dozen unknowns), so BLAS
 runs on one thread inside the factorization (:class:`single_threaded_blas`),
 and the one remaining product (:func:`_mm`, in the null-vector sweep) switches
-from loops to BLAS only above ``_SMALL`` multiply-adds.
+from loops to BLAS (``dgemm``) only above ``_SMALL`` multiply-adds.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from ._blas import gemm
 
 #: Loops instead of BLAS below this many multiply-adds per dense product.
 _SMALL = 4096
@@ -76,7 +78,7 @@ def _mm(A, B):
     a, k = A.shape
     b = B.shape[1]
     if a * k * b > _SMALL:
-        return np.dot(A, B)
+        return gemm(A, B)
     C = np.zeros((a, b))
     for i in range(a):
         for t in range(k):

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 from numba import njit
-from numba.typed import List
 
 from ._blas import lauum_upper, symm_upper, syr2k_upper, syrk_upper, trsm_upper, trtri_upper
 from ._kernels import _NB, _mm
@@ -28,14 +27,25 @@ _PRUNE_TOL = 1.0e-3 * NULL_TOL
 # numeric factorization, selected inversion, null vectors
 # --------------------------------------------------------------------------- #
 @njit(cache=True)
+def _push(stack, top, n):
+    """``stack`` with room for ``n`` more entries above ``top`` (doubled when full)."""
+    if top + n <= stack.size:
+        return stack
+    grown = np.empty(max(2 * stack.size, top + n))
+    grown[:top] = stack[:top]
+    return grown
+
+
+@njit(cache=True)
 def _assemble_front(s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, rowidx, vals,
-                    cbs, relmap):  # fmt: skip
+                    stack, cb_at, relmap):  # fmt: skip
     """Upper triangle of the frontal matrix of supernode ``s`` (lower left zero).
 
     Adds the entries of ``F`` in the supernode's columns and the contribution
-    blocks of its children (their upper triangles: front positions increase
-    with the global index, so upper stays upper). Returns ``None`` if an entry
-    falls outside the symbolic pattern (a bug).
+    blocks of its children (their upper triangles, row-major in ``stack`` from
+    ``cb_at[c]``: front positions increase with the global index, so upper
+    stays upper). Returns ``bad = True`` if an entry falls outside the symbolic
+    pattern (a bug).
     """
     fc = sn_fc[s]
     ns = sn_ns[s]
@@ -58,7 +68,7 @@ def _assemble_front(s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, r
             A[jj, li] += vals[p]
     for q in range(ch_ptr[s], ch_ptr[s + 1]):
         c = ch_idx[q]
-        cb = cbs[c]
+        cb = cb_at[c]
         crows = sn_rows[sn_rptr[c] : sn_rptr[c + 1]]
         r = crows.size
         pos = np.empty(r, dtype=np.int64)
@@ -70,9 +80,9 @@ def _assemble_front(s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, r
             break
         for a in range(r):
             pa = pos[a]
+            row = cb + a * r
             for b in range(a, r):
-                A[pa, pos[b]] += cb[a, b]
-        cbs[c] = np.empty((0, 0))
+                A[pa, pos[b]] += stack[row + b]
     for k in range(ns):
         relmap[fc + k] = -1
     for k in range(nr):
@@ -137,13 +147,13 @@ def _eliminated_rows(A, flat, k0, k1, c1, D):
     m = A.shape[0]
     nb = c1 - k1
     trsm_upper(flat, k0 * m + k0, k1 - k0, k0 * m + k1, nb, m, True, True)
-    for j in range(k0, k1):
-        h = 1.0 / np.sqrt(D[j]) if D[j] > 0.0 else 0.0
-        A[j, k1:c1] *= h
-    syrk_upper(flat, k0 * m + k1, k1 - k0, nb, k1 * m + k1, m)
-    for j in range(k0, k1):
-        h = 1.0 / np.sqrt(D[j]) if D[j] > 0.0 else 0.0
-        A[j, k1:c1] *= h
+    for sweep in range(2):  # scale by D^{+1/2} before dsyrk, and again after
+        if sweep == 1:
+            syrk_upper(flat, k0 * m + k1, k1 - k0, nb, k1 * m + k1, m)
+        for j in range(k0, k1):
+            h = 1.0 / np.sqrt(D[j]) if D[j] > 0.0 else 0.0
+            for c in range(k1, c1):
+                A[j, c] *= h
 
 
 @njit(cache=True)
@@ -206,7 +216,11 @@ def _factorize(
 ):
     """Multifrontal ``L D L^T`` in postorder; fills ``Ainv_all``, ``LhT_all`` and, for the
     supernodes with a zero pivot, ``X_all`` (left as given elsewhere: only the null
-    vectors of zero pivots read ``X``)."""
+    vectors of zero pivots read ``X``).
+
+    The contribution blocks waiting for their parent live on one stack (in
+    postorder the children of ``s`` are the top of it when ``s`` is assembled).
+    """
     nsn = sn_fc.size
     n = fdiag.size
     D = np.zeros(n)
@@ -215,18 +229,21 @@ def _factorize(
     relmap = np.full(n, -1, dtype=np.int64)
     kappa = np.zeros(nsn)  # largest F_kk / d_k in each subtree (round-off scale)
     singular = np.zeros(nsn, dtype=np.bool_)  # fronts with a zero pivot
-    cbs = List()
-    for _s in range(nsn):
-        cbs.append(np.empty((0, 0)))
+    cb_at = np.zeros(nsn, dtype=np.int64)  # where each contribution block starts in stack
+    stack = np.empty(1024)
+    top = 0
     for s in range(nsn):
         fc = sn_fc[s]
         ns = sn_ns[s]
         nr = sn_rptr[s + 1] - sn_rptr[s]
         A, bad = _assemble_front(
-            s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, rowidx, vals, cbs, relmap
-        )
+            s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, rowidx, vals, stack,
+            cb_at, relmap,
+        )  # fmt: skip
         if bad:
             return -2, s, D, neg, zeroed, singular
+        if ch_ptr[s + 1] > ch_ptr[s]:  # pop the children's blocks (the first child is lowest)
+            top = cb_at[ch_idx[ch_ptr[s]]]
         kin = 0.0
         for q in range(ch_ptr[s], ch_ptr[s + 1]):
             kin = max(kin, kappa[ch_idx[q]])
@@ -245,7 +262,11 @@ def _factorize(
             o = loff[s]
             for i in range(ns):
                 LhT_all[o + i * nr : o + (i + 1) * nr] = A[i, ns:]
-            cbs[s] = A[ns:, ns:].copy()
+            stack = _push(stack, top, nr * nr)
+            cb_at[s] = top
+            for a in range(nr):  # the upper triangle of the contribution block
+                stack[top + a * nr + a : top + (a + 1) * nr] = A[ns + a, ns + a :]
+            top += nr * nr
     return 0, 0, D, neg, zeroed, singular
 
 
@@ -285,14 +306,15 @@ def _selected_inverse(
     Supernodes are visited from the root down. The front ``G`` on ``J u R``
     (upper triangle) is built in one ``m x m`` array: ``G_RR`` gathered from
     the parent's front, ``G_JR = -LhT G_RR`` (``dsymm``) and ``G_JJ = A_JJ^{-1}
-    - LhT G_JR^T`` (``dsyr2k``: the product is symmetric); it is kept until the
-    last child has gathered its own ``G_RR`` from it.
+    - LhT G_JR^T`` (``dsyr2k``: the product is symmetric); it is kept, on a
+    stack, until the last child has gathered its own ``G_RR`` from it (the
+    children of ``s`` and their subtrees are visited right after ``s``).
     """
     nsn = sn_fc.size
     out = np.empty(uoff[nsn])
-    fronts = List()
-    for _s in range(nsn):
-        fronts.append(np.empty((0, 0)))
+    front_at = np.zeros(nsn, dtype=np.int64)  # where each kept front starts in stack
+    stack = np.empty(1024)
+    top = 0
     remaining = nchild.copy()
     for s in range(nsn - 1, -1, -1):
         ns = sn_ns[s]
@@ -305,8 +327,10 @@ def _selected_inverse(
         for i in range(ns):
             G[i, i:ns] = Ainv_all[o + i * ns + i : o + (i + 1) * ns]
         if nr > 0:
-            pos = _front_positions(rows, sn_fc[p], sn_ns[p], sn_rows[sn_rptr[p] : sn_rptr[p + 1]])
-            Gp = fronts[p]
+            prows = sn_rows[sn_rptr[p] : sn_rptr[p + 1]]
+            pos = _front_positions(rows, sn_fc[p], sn_ns[p], prows)
+            mp = sn_ns[p] + prows.size
+            Gp = stack[front_at[p] : front_at[p] + mp * mp].reshape((mp, mp))
             for a in range(nr):
                 pa = pos[a]
                 for b in range(a, nr):
@@ -317,12 +341,15 @@ def _selected_inverse(
             syr2k_upper(LhT, ns, nr, flat, ns, m, flat, 0, m)  # G_JJ -= LhT G_JR^T
         for i in range(ns):
             out[o + i * ns + i : o + (i + 1) * ns] = G[i, i:ns]
-        if nchild[s] > 0:
-            fronts[s] = G
         if p >= 0:
             remaining[p] -= 1
-            if remaining[p] == 0:
-                fronts[p] = np.empty((0, 0))
+            if remaining[p] == 0:  # the parent's front is the top of the stack: pop it
+                top = front_at[p]
+        if nchild[s] > 0:
+            stack = _push(stack, top, m * m)
+            front_at[s] = top
+            stack[top : top + m * m] = G.ravel()
+            top += m * m
     return out
 
 

@@ -4,19 +4,34 @@ Everything here depends on the pattern of ``F`` only: the agents' blocks are
 ordered by nested dissection, the elimination tree is postordered, columns
 with the same structure are grouped into (relaxed) supernodes, and the block
 structure is expanded to the dofs (:func:`analyze`).
+
+Small problems run the same kernels interpreted (:func:`_kernels`): on a
+fresh install, compiling the ordering and the symbolic kernels would cost
+more than half of the first call's compilation.
 """
 
 from __future__ import annotations
 
+import sys
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 import scipy.sparse as sp
 from numba import njit
+from numba.core.dispatcher import Dispatcher
 
-from ._ordering import _subgraph, column_counts, elimination_tree, nested_dissection, postorder
+from crlb._lib.jit import plain_python
+
+from . import _ordering
+from ._ordering import _prepare
+
+#: Block graphs of at most this many vertices are ordered and analysed by the
+#: interpreted kernels (a few ms at 100 vertices, 0.2 s at 1000, where compiling
+#: them costs ~10 s on a fresh install); larger ones by the compiled kernels.
+INTERPRET_MAX = 500
 
 
 # --------------------------------------------------------------------------- #
@@ -303,15 +318,24 @@ def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -
                           relax, times, cpu)  # fmt: skip
 
 
+def _kernels(nblk: int) -> SimpleNamespace:
+    """The ordering and symbolic kernels for a block graph of ``nblk`` vertices:
+    interpreted up to :data:`INTERPRET_MAX`, compiled beyond (same code, same result)."""
+    if nblk <= INTERPRET_MAX:
+        return plain_python(_ordering, sys.modules[__name__])
+    return _COMPILED
+
+
 def _order(F: sp.csr_array, blocks: np.ndarray, method: str):
     """Blocks, their graph and its nested-dissection order (natural for ``"dense"``)."""
     n = F.shape[0]
     bid, nblk, size, members, mptr = _block_members(blocks, n)
-    gptr, gind = _block_graph(F.indptr.astype(np.int64), F.indices.astype(np.int64), bid, nblk)
+    k = _kernels(nblk)
+    gptr, gind = k._block_graph(F.indptr.astype(np.int64), F.indices.astype(np.int64), bid, nblk)
     if method == "dense":
         order = np.arange(nblk)
     else:
-        order = nested_dissection(gptr, gind)
+        order = k._nested_dissection(nblk, gptr, gind, 4)  # nested_dissection's leaf size
     return bid, nblk, size, members, mptr, order, gptr, gind
 
 
@@ -323,13 +347,14 @@ def _structure(n, bid, nblk, size, members, mptr, order, gptr, gind, method, rel
     counts and the supernode rows are computed on a graph whose neighbours lie
     close in memory (several times faster than in the user's numbering).
     """
+    k = _kernels(nblk)
     ident = np.arange(nblk)
-    gptr, gind = _subgraph(gptr, gind, order)
-    post = postorder(elimination_tree(gptr, gind, ident))
+    gptr, gind = k._subgraph(gptr, gind, order)
+    post = k._postorder(k._etree(*_prepare(gptr, gind, ident)))
     order = order[post]
-    gptr, gind = _subgraph(gptr, gind, post)
-    parent = elimination_tree(gptr, gind, ident)
-    count = column_counts(gptr, gind, ident, parent)
+    gptr, gind = k._subgraph(gptr, gind, post)
+    parent = k._etree(*_prepare(gptr, gind, ident))
+    count = k._column_counts(*_prepare(gptr, gind, ident), parent)
     if method == "dense":
         # one supernode holding everything: a dense LDL^T of the whole matrix
         sn_start = np.array([0, nblk], dtype=np.int64)
@@ -337,8 +362,8 @@ def _structure(n, bid, nblk, size, members, mptr, order, gptr, gind, method, rel
         parent[:-1] = np.arange(1, nblk)
         count = np.arange(nblk - 1, -1, -1, dtype=np.int64)
     else:
-        sn_start = _supernodes(parent, count, relax[0], relax[1])
-    sn_parent, nchild, ch_ptr, ch_idx, rptr, rows, ok = _supernode_structure(
+        sn_start = k._supernodes(parent, count, relax[0], relax[1])
+    sn_parent, nchild, ch_ptr, ch_idx, rptr, rows, ok = k._supernode_structure(
         sn_start, parent, count, gptr, gind, ident, ident
     )
     if not ok:  # pragma: no cover - would be a bug in the symbolic analysis
@@ -346,7 +371,7 @@ def _structure(n, bid, nblk, size, members, mptr, order, gptr, gind, method, rel
     bsz = size[order]
     bstart = np.zeros(nblk + 1, dtype=np.int64)
     bstart[1:] = np.cumsum(bsz)
-    sn_fc, sn_ns, drptr, drows = _expand_to_dofs(sn_start, rptr, rows, bstart)
+    sn_fc, sn_ns, drptr, drows = k._expand_to_dofs(sn_start, rptr, rows, bstart)
     # dofs of new block q are members[mptr[order[q]] + (0 .. bsz[q])]
     dof_order = members[np.repeat(mptr[order] - bstart[:-1], bsz) + np.arange(n)]
     dof_newpos = np.empty(n, dtype=np.int64)
@@ -375,3 +400,12 @@ def _structure(n, bid, nblk, size, members, mptr, order, gptr, gind, method, rel
         times=times,
         cpu=cpu,
     )
+
+
+_COMPILED = SimpleNamespace(
+    **{
+        name: obj
+        for name, obj in {**vars(_ordering), **globals()}.items()
+        if isinstance(obj, Dispatcher)
+    }
+)
