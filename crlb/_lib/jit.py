@@ -26,7 +26,7 @@ from collections.abc import Iterable
 from types import FunctionType, ModuleType, SimpleNamespace
 from typing import Any, TextIO
 
-__all__ = ["announce_compilation", "cold_kernels", "plain_python"]
+__all__ = ["announce_compilation", "cold_kernels", "numba_kernels", "plain_python"]
 
 _checked: set[int] = set()  # id() of dispatchers already looked at in this process
 
@@ -126,6 +126,27 @@ def announce_compilation(
         flush=True,
     )
     return True
+
+
+@functools.cache
+def numba_kernels(*modules: ModuleType) -> SimpleNamespace:
+    """The numba kernels of ``modules`` as they are (compiled on first call), by name.
+
+    The compiled counterpart of :func:`plain_python`, for code that picks one
+    of the two.
+
+    Examples
+    --------
+    >>> import json
+    >>> vars(numba_kernels(json))
+    {}
+    """
+    from numba.core.dispatcher import Dispatcher
+
+    names: dict[str, Any] = {}
+    for module in modules:
+        names.update(vars(module))
+    return SimpleNamespace(**{k: v for k, v in names.items() if isinstance(v, Dispatcher)})
 
 
 @functools.cache

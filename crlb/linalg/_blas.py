@@ -65,7 +65,8 @@ def trsm_upper(flat, roff, n, boff, nb, ld, trans, unit):
     c[0], c[1], c[2], c[3] = _R, _L, _T if trans else _N, _U if unit else _N
     iv = np.empty(3, dtype=np.int32)
     iv[0], iv[1], iv[2] = nb, n, ld
-    one = np.ones(1)
+    one = np.empty(1)
+    one[0] = 1.0
     _dtrsm(
         c[0:].ctypes, c[1:].ctypes, c[2:].ctypes, c[3:].ctypes, iv[0:].ctypes, iv[1:].ctypes,
         one.ctypes, flat[roff:].ctypes, iv[2:].ctypes, flat[boff:].ctypes, iv[2:].ctypes,

@@ -16,7 +16,13 @@ from numba import njit
 from ._blas import lauum_upper, symm_upper, syr2k_upper, syrk_upper, trsm_upper, trtri_upper
 from ._kernels import _NB, _mm
 from ._singular import CERT, EPS, NEG_FACTOR, NOISE_C, NULL_TOL
-from ._symbolic import Symbolic, _permuted_lower_csc
+from ._symbolic import Symbolic
+
+# Constant arguments of calls between kernels, typed as values: a literal (``0``,
+# ``True``) makes numba compile the callee once more for each distinct constant.
+_ZERO = np.int64(0)
+_YES = np.bool_(True)
+_NO = np.bool_(False)
 
 #: Null-vector sweep: a supernode whose incoming values are all below this
 #: fraction of the running ``max |v|`` is skipped (its values stay 0).
@@ -27,12 +33,24 @@ _PRUNE_TOL = 1.0e-3 * NULL_TOL
 # numeric factorization, selected inversion, null vectors
 # --------------------------------------------------------------------------- #
 @njit(cache=True)
+def _copy(dst, src):
+    """``dst[:] = src`` for 1-D arrays of one length, as a loop.
+
+    A slice assignment between arrays would compile numba's shape-mismatch
+    error path (its message formatting included), about a second on a fresh
+    install.
+    """
+    for k in range(src.size):
+        dst[k] = src[k]
+
+
+@njit(cache=True)
 def _push(stack, top, n):
     """``stack`` with room for ``n`` more entries above ``top`` (doubled when full)."""
     if top + n <= stack.size:
         return stack
     grown = np.empty(max(2 * stack.size, top + n))
-    grown[:top] = stack[:top]
+    _copy(grown[:top], stack[:top])
     return grown
 
 
@@ -146,7 +164,7 @@ def _eliminated_rows(A, flat, k0, k1, c1, D):
     """
     m = A.shape[0]
     nb = c1 - k1
-    trsm_upper(flat, k0 * m + k0, k1 - k0, k0 * m + k1, nb, m, True, True)
+    trsm_upper(flat, k0 * m + k0, k1 - k0, k0 * m + k1, nb, m, _YES, _YES)
     for sweep in range(2):  # scale by D^{+1/2} before dsyrk, and again after
         if sweep == 1:
             syrk_upper(flat, k0 * m + k1, k1 - k0, nb, k1 * m + k1, m)
@@ -179,8 +197,8 @@ def _eliminate_front(A, ns, fdiag, D, neg, zeroed, kin, cert):
         if k1 < ns:
             _eliminated_rows(A, flat, k0, k1, ns, D)
     if nr > 0:
-        _eliminated_rows(A, flat, 0, ns, m, D)
-        trsm_upper(flat, 0, ns, ns, nr, m, False, True)  # X U12
+        _eliminated_rows(A, flat, _ZERO, ns, m, D)
+        trsm_upper(flat, _ZERO, ns, ns, nr, m, _NO, _YES)  # X U12
     trtri_upper(flat, 0, ns, m)  # X = U11^{-1}, unit diagonal kept
     X = np.empty((0, 0))
     for j in range(ns):
@@ -226,10 +244,12 @@ def _factorize(
     D = np.zeros(n)
     neg = np.zeros(n)  # negative pivots beyond the tolerance (set to zero)
     zeroed = np.zeros(n)  # small positive pivots certified as round-off (set to zero)
-    relmap = np.full(n, -1, dtype=np.int64)
+    relmap = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        relmap[i] = -1
     kappa = np.zeros(nsn)  # largest F_kk / d_k in each subtree (round-off scale)
     singular = np.zeros(nsn, dtype=np.bool_)  # fronts with a zero pivot
-    cb_at = np.zeros(nsn, dtype=np.int64)  # where each contribution block starts in stack
+    cb_at = np.empty(nsn, dtype=np.int64)  # where each contribution block starts in stack
     stack = np.empty(1024)
     top = 0
     for s in range(nsn):
@@ -254,18 +274,18 @@ def _factorize(
         )  # fmt: skip
         if X.size:
             singular[s] = True
-            X_all[uoff[s] : uoff[s] + ns * ns] = X.ravel()
+            _copy(X_all[uoff[s] : uoff[s] + ns * ns], X.ravel())
         o = uoff[s]
         for i in range(ns):  # the upper triangle, row by row
-            Ainv_all[o + i * ns + i : o + (i + 1) * ns] = A[i, i:ns]
+            _copy(Ainv_all[o + i * ns + i : o + (i + 1) * ns], A[i, i:ns])
         if nr > 0:
             o = loff[s]
             for i in range(ns):
-                LhT_all[o + i * nr : o + (i + 1) * nr] = A[i, ns:]
+                _copy(LhT_all[o + i * nr : o + (i + 1) * nr], A[i, ns:])
             stack = _push(stack, top, nr * nr)
             cb_at[s] = top
             for a in range(nr):  # the upper triangle of the contribution block
-                stack[top + a * nr + a : top + (a + 1) * nr] = A[ns + a, ns + a :]
+                _copy(stack[top + a * nr + a : top + (a + 1) * nr], A[ns + a, ns + a :])
             top += nr * nr
     return 0, 0, D, neg, zeroed, singular
 
@@ -312,7 +332,7 @@ def _selected_inverse(
     """
     nsn = sn_fc.size
     out = np.empty(uoff[nsn])
-    front_at = np.zeros(nsn, dtype=np.int64)  # where each kept front starts in stack
+    front_at = np.empty(nsn, dtype=np.int64)  # where each kept front starts in stack
     stack = np.empty(1024)
     top = 0
     remaining = nchild.copy()
@@ -325,7 +345,7 @@ def _selected_inverse(
         p = sn_parent[s]
         G = np.empty((m, m))
         for i in range(ns):
-            G[i, i:ns] = Ainv_all[o + i * ns + i : o + (i + 1) * ns]
+            _copy(G[i, i:ns], Ainv_all[o + i * ns + i : o + (i + 1) * ns])
         if nr > 0:
             prows = sn_rows[sn_rptr[p] : sn_rptr[p + 1]]
             pos = _front_positions(rows, sn_fc[p], sn_ns[p], prows)
@@ -340,7 +360,7 @@ def _selected_inverse(
             symm_upper(flat, ns * m + ns, nr, m, LhT, ns, flat, ns, m)  # G_JR = -LhT G_RR
             syr2k_upper(LhT, ns, nr, flat, ns, m, flat, 0, m)  # G_JJ -= LhT G_JR^T
         for i in range(ns):
-            out[o + i * ns + i : o + (i + 1) * ns] = G[i, i:ns]
+            _copy(out[o + i * ns + i : o + (i + 1) * ns], G[i, i:ns])
         if p >= 0:
             remaining[p] -= 1
             if remaining[p] == 0:  # the parent's front is the top of the stack: pop it
@@ -348,7 +368,7 @@ def _selected_inverse(
         if nchild[s] > 0:
             stack = _push(stack, top, m * m)
             front_at[s] = top
-            stack[top : top + m * m] = G.ravel()
+            _copy(stack[top : top + m * m], G.ravel())
             top += m * m
     return out
 
@@ -472,7 +492,7 @@ def _pivot_scale(A, j, cert):
         V[fc - base + i, 0] = x[i]
         runmax[0] = max(runmax[0], abs(x[i]))
     _sweep_subtree(V, base, top, s0, first, runmax, sn_fc, sn_ns, sn_rptr, sn_rows, LhT_all, loff)
-    return _quad_form(np.ascontiguousarray(V[:, 0]), base, colptr, rowidx, vals)[1]
+    return _quad_form(V.reshape(V.shape[0]), base, colptr, rowidx, vals)[1]
 
 
 @njit(cache=True)
@@ -530,7 +550,7 @@ class Factor:
 
 def permuted_lower(sym: Symbolic, F: sp.csr_array) -> tuple:
     """Lower triangle of ``P F P^T`` in CSC, the input of :func:`factorize`."""
-    return _permuted_lower_csc(
+    return sym.kernels._permuted_lower_csc(
         F.indptr.astype(np.int64), F.indices.astype(np.int64), F.data, sym.dof_newpos
     )
 
@@ -553,7 +573,7 @@ def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray) -> Factor:
         rowidx,
         vals,
         fdiag_new,
-        _subtree_first(sym.sn_parent),
+        sym.kernels._subtree_first(sym.sn_parent),
         sym.uoff,
         sym.loff,
         X_all,

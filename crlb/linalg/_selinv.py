@@ -79,14 +79,13 @@ from ._multifrontal import (
     _null_sweep,
     _quad_form,
     _selected_inverse,
-    _subtree_first,
     _touched_dofs,
     factorize,
     permuted_lower,
     sweep_args,
 )
 from ._singular import CERT, DEFAULT_RTOL, EPS, NULL_TOL, check_rtol, identifiable
-from ._symbolic import Symbolic, analyze, stopwatch
+from ._symbolic import Symbolic, analyze, kernels, stopwatch
 
 __all__ = ["NULL_TOL", "certified_nullity", "inverse_diagonal_blocks"]
 
@@ -126,7 +125,7 @@ def _verify_negative_pivots(sym: Symbolic, fac: Factor, fdiag: np.ndarray, most:
         return
     fd = fdiag[sym.dof_order]
     cand = cand[np.argsort(neg[cand] / fd[cand])][:most]
-    first = _subtree_first(sym.sn_parent)
+    first = sym.kernels._subtree_first(sym.sn_parent)
     for j in cand:
         q, scale = _certificate(sym, fac, int(j), first)
         if q < -CERT * EPS * scale:
@@ -151,7 +150,7 @@ def _null_space_free(sym: Symbolic, fac: Factor, fdiag_new: np.ndarray) -> np.nd
     generic = np.flatnonzero(zero & ~trivial)
     if generic.size == 0:
         return ok
-    first = _subtree_first(sym.sn_parent)
+    first = sym.kernels._subtree_first(sym.sn_parent)
     touched = _touched_dofs(generic, first, np.sqrt(fdiag_new), *sweep_args(sym, fac))
     ok[blk_of_dof[touched]] = False
     return ok
@@ -222,7 +221,7 @@ def _check_matrix(F) -> tuple[sp.csr_array, np.ndarray]:
     F.eliminate_zeros()
     scale = float(np.abs(F.data).max()) if F.nnz else 0.0
     F.sort_indices()
-    worst, i, j = _asymmetry(F.indptr, F.indices, F.data)
+    worst, i, j = kernels(F.shape[0])._asymmetry(F.indptr, F.indices, F.data)
     if worst > _SYM_TOL * scale:
         raise InvalidParameterError(
             f"F is not symmetric: |F[{i}, {j}] - F[{j}, {i}]| = {worst:.3e} exceeds "

@@ -12,7 +12,7 @@ more than half of the first call's compilation.
 
 from __future__ import annotations
 
-import sys
+import importlib
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -21,17 +21,27 @@ from types import SimpleNamespace
 import numpy as np
 import scipy.sparse as sp
 from numba import njit
-from numba.core.dispatcher import Dispatcher
 
-from crlb._lib.jit import plain_python
+from crlb._lib.jit import numba_kernels, plain_python
 
-from . import _ordering
 from ._ordering import _prepare
 
-#: Block graphs of at most this many vertices are ordered and analysed by the
-#: interpreted kernels (a few ms at 100 vertices, 0.2 s at 1000, where compiling
-#: them costs ~10 s on a fresh install); larger ones by the compiled kernels.
+#: Problems of at most this many blocks (or rows, for the input checks) run
+#: the ordering, symbolic and bookkeeping kernels interpreted (a few ms at 100
+#: blocks, 0.2 s at 1000, where compiling them costs ~10 s on a fresh install);
+#: larger ones compiled. The factorization and the selected inversion are
+#: always compiled.
 INTERPRET_MAX = 500
+
+_KERNEL_MODULES = ("_ordering", "_symbolic", "_multifrontal", "_selinv")
+
+
+def kernels(size: int) -> SimpleNamespace:
+    """The kernels of crlb.linalg by name, for a problem of ``size`` blocks: interpreted
+    (:func:`crlb._lib.jit.plain_python`) up to :data:`INTERPRET_MAX`, compiled beyond.
+    Both run the same code and give the same result."""
+    modules = tuple(importlib.import_module(f"crlb.linalg.{m}") for m in _KERNEL_MODULES)
+    return plain_python(*modules) if size <= INTERPRET_MAX else numba_kernels(*modules)
 
 
 # --------------------------------------------------------------------------- #
@@ -270,6 +280,7 @@ class Symbolic:
     sn_bstart: np.ndarray  # first new block of each supernode (size nsn + 1)
     uoff: np.ndarray
     loff: np.ndarray
+    kernels: SimpleNamespace  # the kernels for this size (interpreted or compiled)
     times: dict = field(default_factory=dict)  # wall-clock seconds per phase
     cpu: dict = field(default_factory=dict)  # CPU seconds per phase
 
@@ -318,19 +329,11 @@ def analyze(F: sp.csr_array, blocks: np.ndarray, method: str, relax=(8, 0.05)) -
                           relax, times, cpu)  # fmt: skip
 
 
-def _kernels(nblk: int) -> SimpleNamespace:
-    """The ordering and symbolic kernels for a block graph of ``nblk`` vertices:
-    interpreted up to :data:`INTERPRET_MAX`, compiled beyond (same code, same result)."""
-    if nblk <= INTERPRET_MAX:
-        return plain_python(_ordering, sys.modules[__name__])
-    return _COMPILED
-
-
 def _order(F: sp.csr_array, blocks: np.ndarray, method: str):
     """Blocks, their graph and its nested-dissection order (natural for ``"dense"``)."""
     n = F.shape[0]
     bid, nblk, size, members, mptr = _block_members(blocks, n)
-    k = _kernels(nblk)
+    k = kernels(nblk)
     gptr, gind = k._block_graph(F.indptr.astype(np.int64), F.indices.astype(np.int64), bid, nblk)
     if method == "dense":
         order = np.arange(nblk)
@@ -347,7 +350,7 @@ def _structure(n, bid, nblk, size, members, mptr, order, gptr, gind, method, rel
     counts and the supernode rows are computed on a graph whose neighbours lie
     close in memory (several times faster than in the user's numbering).
     """
-    k = _kernels(nblk)
+    k = kernels(nblk)
     ident = np.arange(nblk)
     gptr, gind = k._subgraph(gptr, gind, order)
     post = k._postorder(k._etree(*_prepare(gptr, gind, ident)))
@@ -397,15 +400,7 @@ def _structure(n, bid, nblk, size, members, mptr, order, gptr, gind, method, rel
         sn_bstart=sn_start,
         uoff=uoff,
         loff=loff,
+        kernels=k,
         times=times,
         cpu=cpu,
     )
-
-
-_COMPILED = SimpleNamespace(
-    **{
-        name: obj
-        for name, obj in {**vars(_ordering), **globals()}.items()
-        if isinstance(obj, Dispatcher)
-    }
-)

@@ -59,3 +59,32 @@ def test_modules_without_kernels_are_silent():
 
     assert cold_kernels([json]) == ([], 0)
     assert announce_compilation("json", "nothing", seconds="0 s") is False
+
+
+CALLER = """
+from numba import njit
+
+
+@njit(cache=False)
+def inner(x):
+    return 2 * x
+
+
+@njit(cache=False)
+def outer(x):
+    return inner(x) + 1
+"""
+
+
+def test_plain_python_twins_call_each_other_and_compile_nothing(tmp_path, monkeypatch):
+    from crlb._lib.jit import numba_kernels, plain_python
+
+    (tmp_path / "twinkern.py").write_text(textwrap.dedent(CALLER))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import twinkern
+
+    twins = plain_python(twinkern)
+    assert twins.outer(3) == 7
+    assert not twinkern.outer.overloads and not twinkern.inner.overloads  # nothing compiled
+    assert numba_kernels(twinkern).outer is twinkern.outer
+    assert twinkern.outer(3) == 7  # the compiled route agrees
