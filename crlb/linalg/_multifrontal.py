@@ -508,7 +508,7 @@ def _touched_dofs(
     i = 0
     while i < generic.size:
         # supernode of generic[i]: sn_fc is increasing
-        s0 = np.searchsorted(sn_fc, generic[i], side="right") - 1
+        s0 = _bsearch(sn_fc, generic[i] + 1) - 1  # last s with sn_fc[s] <= generic[i]
         end = sn_fc[s0] + sn_ns[s0]
         j = i
         while j < generic.size and generic[j] < end and j - i < 32:

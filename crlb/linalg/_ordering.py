@@ -47,6 +47,10 @@ from numba import njit
 #: Parts smaller than this are cut by a level of the search only.
 _DIFF_MIN = 64
 
+# 0 as an argument of a call between kernels, typed as a value: a literal ``0`` makes
+# numba compile the callee once more
+_ZERO = np.int64(0)
+
 __all__ = [
     "cholesky_nnz",
     "column_counts",
@@ -450,8 +454,8 @@ def _difference_cut(size, indptr, indices, level, queue):
                     nv += 1
                 break
     insep = np.zeros(size, dtype=np.bool_)
-    _min_cover(U, V, indptr, indices, side, 0, insep)
-    return _split(size, 0, side, queue, insep)
+    _min_cover(U, V, indptr, indices, side, _ZERO, insep)
+    return _split(size, _ZERO, side, queue, insep)
 
 
 @njit(cache=True)
@@ -487,7 +491,7 @@ def _nested_dissection(n, indptr, indices, leaf_size):
     # order found is the same
     level = np.full(n, -1, dtype=np.int64)
     first = np.empty(n, dtype=np.int64)
-    nreach = _bfs(0, indptr, indices, level, first)[0] if n else 0
+    nreach = _bfs(_ZERO, indptr, indices, level, first)[0] if n else 0
     for v in range(n):
         if level[v] < 0:
             first[nreach] = v
@@ -508,7 +512,7 @@ def _nested_dissection(n, indptr, indices, leaf_size):
             continue
         level = np.full(size, -1, dtype=np.int64)
         queue = np.empty(size, dtype=np.int64)
-        nreach, nlev = _bfs(0, ptr, idx, level, queue)
+        nreach, nlev = _bfs(_ZERO, ptr, idx, level, queue)
         if nreach < size:  # not connected: order the components one after another
             verts, starts = _components(size, nreach, ptr, idx, level, queue)
             for c in range(len(starts) - 1):
