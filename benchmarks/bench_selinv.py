@@ -12,7 +12,9 @@ selected inversion, null vectors), nnz(L), the largest front, the peak
 resident memory (each size runs in its own process), the time of
 ``numpy.linalg.inv`` of the dense F (measured for N <= 2000, extrapolated as
 N^3 from N = 2000 beyond, unless ``--dense-max`` is raised) and the ratio.
-The numba compile time (cold cache) and cache load time are reported apart.
+The numba compile time (cold cache) and cache load time (CPU seconds) are
+reported apart, for a small problem and for one above the size up to which the
+ordering and symbolic kernels run interpreted.
 
 Run: ``python benchmarks/bench_selinv.py [--quick] [--dense-max N]``.
 """
@@ -88,25 +90,32 @@ def run_one(N: int, repeats: int, dense: bool) -> dict:
 
 
 def compile_times() -> dict:
-    """First call with an empty numba cache (compile), then a warm one (load); fresh processes."""
+    """CPU seconds of a first call with an empty numba cache (compilation) and of a warm
+    one (cache load), fresh processes: on a small problem (the ordering and symbolic
+    kernels run interpreted, nothing but the factorization compiles) and on one of
+    1600 blocks (everything compiles)."""
     code = (
-        "import time, numpy as np, scipy.sparse as sp\n"
-        "t=time.perf_counter()\n"
+        "import sys, time, numpy as np, scipy.sparse as sp\n"
+        "t=time.process_time()\n"
         "from crlb.linalg import inverse_diagonal_blocks\n"
-        "F=sp.csr_array(np.array([[2.0,-1,0],[-1,2,-1],[0,-1,1]]))\n"
-        "inverse_diagonal_blocks(F, np.arange(3)[:,None], method='sparse')\n"
-        "print(time.perf_counter()-t)\n"
+        "k=int(sys.argv[1])\n"
+        "T=sp.diags([-np.ones(k-1), 4.1*np.ones(k), -np.ones(k-1)], [-1, 0, 1])\n"
+        "F=sp.csr_array(sp.kron(sp.identity(k), T) - sp.kron(sp.diags([np.ones(k-1)]*2, [-1, 1]),"
+        " sp.identity(k)))\n"
+        "inverse_diagonal_blocks(F, np.arange(k*k)[:,None], method='sparse')\n"
+        "print(time.process_time()-t)\n"
     )
     res = {}
-    with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-        for label in ("compile_cold_cache", "load_warm_cache"):
-            r = subprocess.run(
-                [sys.executable, "-c", code], env=env, capture_output=True, text=True
-            )
-            res[label] = (
-                float(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 else float("nan")
-            )
+    for size, k in (("small", 3), ("large", 40)):
+        with tempfile.TemporaryDirectory() as cache:
+            env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+            for label in ("compile_cold_cache", "load_warm_cache"):
+                r = subprocess.run(
+                    [sys.executable, "-c", code, str(k)], env=env, capture_output=True, text=True
+                )
+                res[f"{label}_{size}"] = (
+                    float(r.stdout.strip().splitlines()[-1]) if r.returncode == 0 else float("nan")
+                )
     return res
 
 
@@ -129,10 +138,11 @@ def main(argv=None) -> None:
     if args.quick:
         dense_sizes = [1000]
     ct = compile_times()
-    print(
-        f"numba first call: {ct['compile_cold_cache']:.1f} s with a cold cache "
-        f"(compilation), {ct['load_warm_cache']:.2f} s with a warm cache"
-    )
+    for size, what in (("small", "9 blocks"), ("large", "1600 blocks")):
+        print(
+            f"numba first call ({what}): {ct[f'compile_cold_cache_{size}']:.1f} s CPU with a "
+            f"cold cache (compilation), {ct[f'load_warm_cache_{size}']:.2f} s with a warm cache"
+        )
     rows = {}
     for N in sorted(set(sizes) | set(dense_sizes)):
         cmd = [sys.executable, __file__, "--one", str(N), "--repeats", "1" if N >= 100000 else "3"]

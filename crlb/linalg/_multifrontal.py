@@ -326,9 +326,11 @@ def _selected_inverse(
     Supernodes are visited from the root down. The front ``G`` on ``J u R``
     (upper triangle) is built in one ``m x m`` array: ``G_RR`` gathered from
     the parent's front, ``G_JR = -LhT G_RR`` (``dsymm``) and ``G_JJ = A_JJ^{-1}
-    - LhT G_JR^T`` (``dsyr2k``: the product is symmetric); it is kept, on a
-    stack, until the last child has gathered its own ``G_RR`` from it (the
-    children of ``s`` and their subtrees are visited right after ``s``).
+    - LhT G_JR^T`` (``dsyr2k``: the product is symmetric). Fronts are built on
+    a stack and kept there until the last child has gathered its own ``G_RR``
+    (the children of ``s`` and their subtrees are visited right after ``s``):
+    the front of a last child that has children of its own moves down into
+    the place of its parent's.
     """
     nsn = sn_fc.size
     out = np.empty(uoff[nsn])
@@ -343,7 +345,8 @@ def _selected_inverse(
         m = ns + nr
         o = uoff[s]
         p = sn_parent[s]
-        G = np.empty((m, m))
+        stack = _push(stack, top, m * m)
+        G = stack[top : top + m * m].reshape((m, m))  # above the parent's front
         for i in range(ns):
             _copy(G[i, i:ns], Ainv_all[o + i * ns + i : o + (i + 1) * ns])
         if nr > 0:
@@ -361,14 +364,15 @@ def _selected_inverse(
             syr2k_upper(LhT, ns, nr, flat, ns, m, flat, 0, m)  # G_JJ -= LhT G_JR^T
         for i in range(ns):
             _copy(out[o + i * ns + i : o + (i + 1) * ns], G[i, i:ns])
+        at = top
         if p >= 0:
             remaining[p] -= 1
             if remaining[p] == 0:  # the parent's front is the top of the stack: pop it
                 top = front_at[p]
         if nchild[s] > 0:
-            stack = _push(stack, top, m * m)
+            if top < at:  # ascending copy: safe for the overlap
+                _copy(stack[top : top + m * m], stack[at : at + m * m])
             front_at[s] = top
-            _copy(stack[top : top + m * m], G.ravel())
             top += m * m
     return out
 
