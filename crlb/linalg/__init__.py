@@ -93,5 +93,7 @@ __getattr__, __dir__ = lazy_attributes(
     __name__,
     {**dict.fromkeys(_ORDERING, "._ordering"), "inverse_diagonal_blocks": "._selinv"},
     globals(),
-    on_load=lambda _: announce_compilation(__name__, "the sparse kernels", seconds="25 s"),
+    on_load=lambda _: announce_compilation(
+        __name__, "the sparse kernels", seconds="10 s, 20 s above 500 agents"
+    ),
 )
