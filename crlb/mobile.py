@@ -79,7 +79,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Hashable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import networkx as nx
 import numpy as np
@@ -101,10 +101,8 @@ from crlb.linalg import (
 )
 
 from .bounds import PositionBounds, agent_labels, rmse_summary
-from .errors import InvalidNetworkError, InvalidParameterError
-from .fisher import links_fisher
-from .measurements import default_modalities
-from .network import Links, extract_links
+from .errors import InvalidParameterError
+from .mobile_blocks import MobileBlocks, mobile_step_blocks
 
 __all__ = [
     "MobileBounds",
@@ -260,70 +258,41 @@ def ins_information(n_agents: int, n_steps: int, sigma: float, *, dim: int = 2) 
     return sp.csr_array(sp.kron(path, sp.eye_array(dim * N), format="csr"))
 
 
-def _step_links(graphs: Iterable[nx.Graph], modalities) -> list[Links]:
-    """Validated links of every step; all steps must have the same agents in the same order."""
-    if isinstance(graphs, nx.Graph):
-        raise InvalidParameterError(
-            "graphs must be a sequence of networkx graphs (one per step), got a single graph"
-        )
-    try:
-        graphs = list(graphs)
-    except TypeError:
-        raise InvalidParameterError(
-            f"graphs must be a sequence of networkx graphs (one per step), got {graphs!r:.80}"
-        ) from None
-    if not graphs:
-        raise InvalidParameterError("graphs must be a non-empty sequence of networkx graphs")
-    out = []
-    for i, G in enumerate(graphs):
-        try:
-            links = extract_links(G, modalities)
-            _refuse_nuisance(G, links, modalities)
-        except InvalidNetworkError as exc:
-            raise InvalidNetworkError(f"graphs[{i}] (step t = {i + 1}): {exc}") from None
-        if out:
-            ref = out[0]
-            if links.agents != ref.agents:
-                raise InvalidNetworkError(
-                    f"graphs[{i}] (step t = {i + 1}) does not have the agents of graphs[0]: "
-                    + _agent_difference(ref.agents, links.agents)
-                )
-            if links.dim != ref.dim:
-                raise InvalidNetworkError(
-                    f"graphs[{i}] (step t = {i + 1}) is {links.dim}-D but graphs[0] is {ref.dim}-D"
-                )
-        out.append(links)
-    return out
+def clock_drift(value: float | None, blocks: MobileBlocks) -> float | None:
+    """The validated ``clock_drift_sigma`` [m per step], required when ``blocks`` have clocks.
 
+    Parameters
+    ----------
+    value : float or None
+        Standard deviation of each receiver clock's change per step [m]
+        (``inf``: a new clock at every step).
+    blocks : MobileBlocks
+        The steps' blocks (their ``clock_agents``).
 
-def _refuse_nuisance(G: nx.Graph, links: Links, modalities) -> None:
-    """Clock biases, uncertain anchors and priors are static-only for now (crlb.nuisance)."""
-    registry = {**default_modalities(), **(modalities or {})}
-    clock = any(registry[name].clock_bias for name in links.modality_names)
-    node_data = G._node.values() if isinstance(G, nx.Graph) else ()  # an ArrayNetwork has none
-    if clock or any("pos_sigma" in d or "prior_sigma" in d for d in node_data):
-        raise InvalidNetworkError(
-            "pseudorange links, pos_sigma and prior_sigma (crlb.nuisance) are not supported "
-            "by the mobile bound yet: use crlb.mobile_clock.mobile_clock_bounds for "
-            "pseudoranges, network_bounds for one step"
-        )
+    Returns
+    -------
+    float or None
+        ``value`` as a float (None if not given and not needed).
 
-
-def _agent_difference(ref: tuple, got: tuple) -> str:
-    missing = [a for a in ref if a not in set(got)]
-    extra = [a for a in got if a not in set(ref)]
-    if missing or extra:
-        parts = []
-        if missing:
-            parts.append("missing " + ", ".join(map(repr, missing[:10])))
-        if extra:
-            parts.append("extra " + ", ".join(map(repr, extra[:10])))
-        return "; ".join(parts)
-    j = next(j for j, (a, b) in enumerate(zip(ref, got, strict=True)) if a != b)
-    return (
-        f"same agents in a different node order (position {j}: {got[j]!r} instead of {ref[j]!r}); "
-        "every step must list the agents in the same order"
-    )
+    Raises
+    ------
+    InvalidParameterError
+        Missing while some agent has a pseudorange link, not a positive
+        number, or outside ``[1e-154, 1e153]`` m.
+    """
+    if value is None:
+        if blocks.n_clocks:
+            who = ", ".join(repr(blocks.agents[k]) for k in blocks.clock_agents[:5])
+            raise InvalidParameterError(
+                f"the graphs have pseudorange links (agents {who}"
+                f"{', ...' if blocks.n_clocks > 5 else ''}), so each of these agents has a "
+                "random-walk clock bias: give clock_drift_sigma, the standard deviation of its "
+                "change per step [m]",
+                param="clock_drift_sigma",
+            )
+        return None
+    drift = _positive("clock_drift_sigma", value, "m per step", allow_inf=True)
+    return _in_range(drift, f"clock_drift_sigma = {drift!r} m per step")
 
 
 def mobile_fisher(
@@ -333,6 +302,7 @@ def mobile_fisher(
     sigma_ins: float | None = None,
     dt: float | None = None,
     sigma_displacement: float | None = None,
+    clock_drift_sigma: float | None = None,
     modalities: Mapping | None = None,
 ) -> sp.csr_array:
     r"""The whole Fisher matrix ``F = blockdiag_t(F(t)) + F_INS`` of the mobile problem (sparse).
@@ -342,17 +312,23 @@ def mobile_fisher(
     graphs : sequence of networkx.Graph
         One network per time step, all with the same agents in the same
         node order and the same dimension (anchors and links may differ).
+        A ``prior_sigma`` on an agent adds its information to that step.
     noise : noise model or dict
         As in :func:`crlb.fisher_matrix` (one model, or ``{link_class: model}``).
     sigma_ins, dt, sigma_displacement
         INS noise, see :func:`displacement_sigma` ([m/s], [s] or [m]).
+    clock_drift_sigma : float, optional
+        Random-walk clock noise [m per step]; required when a graph has
+        pseudorange links (see :func:`mobile_bounds`).
     modalities : dict, optional
         Extra measurement models, as in :func:`crlb.fisher_matrix`.
 
     Returns
     -------
-    scipy.sparse.csr_array, shape (T d N, T d N)
-        In the ordering ``[u_R1; u_I1; ...; u_RT; u_IT]`` [1/m^2].
+    scipy.sparse.csr_array, shape (T n, T n)
+        In the ordering ``[u_R1; u_I1; ...; u_RT; u_IT]`` [1/m^2] (``n = d N``);
+        with clocks, each step's block is followed by its ``C`` clocks
+        (``n = d N + C``, the order of :func:`crlb.mobile_blocks.mobile_step_blocks`).
 
     Raises
     ------
@@ -360,7 +336,7 @@ def mobile_fisher(
         A graph breaks the conventions, or the steps differ in agents, order
         or dimension (the message names the step and the agents).
     InvalidParameterError
-        Invalid INS parameters.
+        Invalid INS or clock parameters.
 
     Notes
     -----
@@ -368,12 +344,24 @@ def mobile_fisher(
     independent across time), the INS part block tridiagonal.
     """
     sigma = displacement_sigma(sigma_ins=sigma_ins, dt=dt, sigma_displacement=sigma_displacement)
-    steps = _step_links(graphs, modalities)
-    N, d = steps[0].n_agents, steps[0].dim
-    FG = sp.block_diag(
-        [links_fisher(s, noise, modalities, sparse=True) for s in steps], format="csr"
-    )
-    return sp.csr_array(FG + ins_information(N, len(steps), sigma, dim=d))
+    b = mobile_step_blocks(graphs, noise, modalities=modalities)
+    FG = sp.block_diag([sp.csr_array(B) for B in b.blocks], format="csr")
+    if not b.n_clocks:
+        if clock_drift_sigma is not None:
+            clock_drift(clock_drift_sigma, b)  # validated even when unused
+        T = b.blocks.shape[0]
+        return sp.csr_array(FG + ins_information(len(b.agents), T, sigma, dim=b.dim))
+    q = _coupling_diagonal(b, sigma, clock_drift(clock_drift_sigma, b))
+    path = ins_information(1, b.blocks.shape[0], 1.0, dim=1)  # the path Laplacian L_T
+    return sp.csr_array(FG + sp.kron(path, sp.diags_array(q), format="csr"))
+
+
+def _coupling_diagonal(b: MobileBlocks, sigma: float, drift: float | None):
+    """Information of one step's link per row: ``1/sigma^2`` (positions), ``1/drift^2`` (clocks)."""
+    n_pos = b.dim * len(b.agents)
+    q_clock = 0.0 if drift is None or drift == np.inf else 1.0 / drift**2
+    q_pos = 0.0 if sigma == np.inf else 1.0 / sigma**2
+    return np.concatenate([np.full(n_pos, q_pos), np.full(b.n_clocks, q_clock)])
 
 
 @dataclass(frozen=True, eq=False)
@@ -392,6 +380,12 @@ class MobileBounds:
     full_cov, causal_cov : ndarray, shape (T, N, d, d), or None
         Position covariance bounds [m^2] (``inf`` blocks where not identifiable).
     full_localizable, causal_localizable : ndarray of bool, shape (T, N), or None
+    full_clock_rmse, causal_clock_rmse : ndarray, shape (T, N), or None
+        Bound on each agent's clock bias [m] (pseudorange links, see
+        :func:`mobile_bounds`): NaN for an agent without pseudorange links
+        (all NaN when there are none), ``inf`` where the clock is not
+        identifiable (not yet observed, for the causal bound). ``None``
+        when that bound was not computed. Keyword-only.
     """
 
     agents: tuple
@@ -401,8 +395,14 @@ class MobileBounds:
     causal_cov: NDArray[np.float64] | None
     full_localizable: NDArray[np.bool_] | None
     causal_localizable: NDArray[np.bool_] | None
+    full_clock_rmse: NDArray[np.float64] | None = field(default=None, kw_only=True)
+    causal_clock_rmse: NDArray[np.float64] | None = field(default=None, kw_only=True)
 
     def __post_init__(self) -> None:
+        for which in ("full", "causal"):  # no clocks: NaN, as PositionBounds.clock_rmse
+            rmse = getattr(self, f"{which}_rmse")
+            if getattr(self, f"{which}_clock_rmse") is None and rmse is not None:
+                object.__setattr__(self, f"{which}_clock_rmse", np.full(np.shape(rmse), np.nan))
         freeze_arrays(self)
 
     @property
@@ -453,19 +453,24 @@ class MobileBounds:
             )
         rmse = self.full_rmse if which == "full" else self.causal_rmse
         ok = self.full_localizable if which == "full" else self.causal_localizable
+        clock = self.full_clock_rmse if which == "full" else self.causal_clock_rmse
         return PositionBounds(
-            agents=self.agents, covariance=cov[t], rmse=rmse[t], localizable=ok[t]
-        )
+            agents=self.agents, covariance=cov[t], rmse=rmse[t], localizable=ok[t],
+            clock_rmse=clock[t],
+        )  # fmt: skip
 
     def to_dict(self) -> dict:
         """JSON-ready summary: per-step RMSE bounds (``None`` for inf), localizability and
-        the summaries of :func:`crlb.bounds.rmse_summary` per step (lists over the steps)."""
+        the summaries of :func:`crlb.bounds.rmse_summary` per step (lists over the steps);
+        ``clock_rmse`` too when an agent has a clock (``None`` for inf and NaN)."""
 
-        def part(rmse, loc):
+        def part(rmse, loc, clock):
             if rmse is None:
                 return None
             steps = [json_ready(rmse_summary(r, ok)) for r, ok in zip(rmse, loc)]
             out = {"rmse": json_ready(rmse), "localizable": loc.tolist()}
+            if not np.isnan(clock).all():  # None for inf and NaN (no clock), as the rmse
+                out["clock_rmse"] = json_ready(clock)
             for key in ("mean_rmse", "n_localizable", "mean_rmse_localizable"):
                 out[key] = [s[key] for s in steps]
             return out
@@ -473,8 +478,8 @@ class MobileBounds:
         return {
             "agents": [json_label(a) for a in self.agents],
             "n_steps": self.n_steps,
-            "full": part(self.full_rmse, self.full_localizable),
-            "causal": part(self.causal_rmse, self.causal_localizable),
+            "full": part(self.full_rmse, self.full_localizable, self.full_clock_rmse),
+            "causal": part(self.causal_rmse, self.causal_localizable, self.causal_clock_rmse),
         }
 
 
@@ -635,6 +640,7 @@ def mobile_bounds(
     sigma_ins: float | None = None,
     dt: float | None = None,
     sigma_displacement: float | None = None,
+    clock_drift_sigma: float | None = None,
     modalities: Mapping | None = None,
     smoothing: bool = True,
     causal: bool = True,
@@ -647,11 +653,19 @@ def mobile_bounds(
     ----------
     graphs : sequence of networkx.Graph
         One network per time step ``t = 1..T`` (see :func:`mobile_fisher`).
+        Pseudorange links (``modality="pseudorange"``) hold the agent's
+        clock bias; a ``prior_sigma`` on an agent is prior information on its
+        position at that step (the first step's coarse fix, usually).
     noise : noise model or dict
         As in :func:`crlb.fisher_matrix` (per link class).
     sigma_ins, dt, sigma_displacement
         INS noise: velocity noise [m/s] with the step [s], or the displacement
         noise [m] (see :func:`displacement_sigma`).
+    clock_drift_sigma : float, optional
+        Standard deviation of each receiver clock's change per step [m]
+        (the clock's frequency noise times the speed of light and ``dt``;
+        ``inf``: an independent clock at every step). Required when any
+        graph has a pseudorange link, ignored otherwise.
     modalities : dict, optional
         Extra measurement models.
     smoothing, causal : bool
@@ -661,6 +675,7 @@ def mobile_bounds(
     motion : crlb.motion.MotionModel, optional
         Dynamics with velocity (and acceleration) states instead of the INS
         random walk (then give no INS parameters); see :mod:`crlb.motion`.
+        Not with pseudorange links.
 
     Returns
     -------
@@ -669,14 +684,16 @@ def mobile_bounds(
         ``motion`` is given. ``full_*``: diagonal blocks of ``F^{-1}`` (all measurements);
         ``causal_*``: for step ``t``, the bound from the measurements up to
         ``t`` (the paper's causal CRLB, Section VI). ``inf`` where an agent's
-        position at a step is not identifiable.
+        position at a step is not identifiable. ``full_clock_rmse`` and
+        ``causal_clock_rmse``: the clock-bias bounds [m] (NaN without clock).
 
     Raises
     ------
     InvalidNetworkError
-        See :func:`mobile_fisher`.
+        See :func:`mobile_fisher`; an anchor with ``pos_sigma`` (see Notes).
     InvalidParameterError
-        Invalid INS parameters.
+        Invalid INS parameters; pseudorange links without ``clock_drift_sigma``
+        or together with ``motion``.
 
     Notes
     -----
@@ -684,6 +701,41 @@ def mobile_bounds(
     :func:`ins_information`; the recursions are those of
     :func:`block_tridiagonal_bounds`. Cost ``O(T (dN)^3)``; the dense
     ``(T d N)^2`` matrix is never formed.
+
+    Receiver clocks: every agent with a pseudorange link at any step has a
+    clock bias ``b_t`` [m] at every step, a random walk ``b_t = b_{t-1} +
+    v_t``, ``v_t ~ N(0, clock_drift_sigma^2)``; the state of a step is its
+    positions, then these clocks, and the bounds come from
+    :func:`crlb.mobile_clock.clock_block_bounds` (cost ``O(T (dN + C)^3)``).
+    Localizability is that of the position: a clock not yet observed
+    (``clock_rmse = inf``) does not make a position fixed by ranges
+    unlocalizable. Without pseudorange links and priors the result is the
+    paper's bound bit for bit.
+
+    Uncertain anchors (``pos_sigma``) are refused: a surveyed anchor's error
+    is the same at every step, so it is one parameter shared by all steps,
+    which breaks the block-tridiagonal structure; eliminating it per step, as
+    if its error were new at every step, would understate the bound.
+
+    Examples
+    --------
+    One car, four satellites (pseudoranges) at every step, clock drift
+    0.1 m per step: alone, a step bounds the clock to 0.5 m; the drift model carries
+    information between steps, and the smoother uses the later steps too.
+
+    >>> import networkx as nx
+    >>> from crlb import Gaussian
+    >>> def step():
+    ...     G = nx.Graph()
+    ...     G.add_node("car", pos=(0.0, 0.0))
+    ...     for i, p in enumerate([(2e7, 0, 2e7), (-2e7, 0, 2e7), (0, 2e7, 2e7), (0, -2e7, 2e7)]):
+    ...         G.add_node(i, pos=p, anchor=True)
+    ...         G.add_edge("car", i, modality="pseudorange")
+    ...     return G
+    >>> b = mobile_bounds([step() for _ in range(3)], Gaussian(1.0),
+    ...                   sigma_displacement=0.5, clock_drift_sigma=0.1)
+    >>> b.causal_clock_rmse.round(4)[:, 0], b.full_clock_rmse.round(4)[:, 0]
+    (array([0.5   , 0.357 , 0.2978]), array([0.2978, 0.2924, 0.2978]))
     """
     if motion is not None:
         if any(v is not None for v in (sigma_ins, dt, sigma_displacement)):
@@ -696,11 +748,25 @@ def mobile_bounds(
         sigma = displacement_sigma(
             sigma_ins=sigma_ins, dt=dt, sigma_displacement=sigma_displacement
         )
-    steps = _step_links(graphs, modalities)
-    N, d = steps[0].n_agents, steps[0].dim
-    G = np.empty((len(steps), d * N, d * N))
-    for t, links in enumerate(steps):
-        G[t] = links_fisher(links, noise, modalities, sparse=False)
+    blocks = mobile_step_blocks(graphs, noise, modalities=modalities)
+    d, agents = blocks.dim, blocks.agents
+    if blocks.n_clocks:
+        if motion is not None:
+            raise InvalidParameterError(
+                "pseudorange links (receiver clocks) are not supported together with a motion "
+                "model: the clock states are not in crlb.motion's state; use the INS random "
+                "walk (sigma_ins, dt or sigma_displacement) with clock_drift_sigma",
+                param="motion",
+            )
+        from .mobile_clock import clock_block_bounds  # crlb.mobile_clock builds on this module
+
+        return clock_block_bounds(
+            blocks, sigma, clock_drift(clock_drift_sigma, blocks),
+            smoothing=smoothing, causal=causal, rtol=rtol,
+        )  # fmt: skip
+    if clock_drift_sigma is not None:
+        clock_drift(clock_drift_sigma, blocks)  # validated even when unused
+    G = np.asarray(blocks.blocks)
     if motion is not None:
         from .motion import motion_block_bounds  # crlb.motion builds on this module
 
@@ -713,7 +779,7 @@ def mobile_bounds(
         return motion_block_bounds(
             G,
             motion,
-            agents=steps[0].agents,
+            agents=agents,
             smoothing=smoothing,
             causal=causal,
             rtol=rtol,
@@ -723,7 +789,7 @@ def mobile_bounds(
         G,
         1.0 / sigma**2,
         dim=d,
-        agents=steps[0].agents,
+        agents=agents,
         smoothing=smoothing,
         causal=causal,
         rtol=rtol,
