@@ -432,16 +432,3 @@ def test_pseudorange_between_exact_anchors_is_refused_even_though_dropped():
     G.add_edge("a", "b", modality="pseudorange")
     with pytest.raises(InvalidNetworkError, match="two anchors"):
         fisher_matrix(G, Gaussian(1.0))
-
-
-def test_mobile_refuses_nuisance_until_supported():
-    from crlb import mobile_bounds
-
-    G = _agent_and_anchors()
-    G.edges["u", "a"]["modality"] = "pseudorange"
-    with pytest.raises(InvalidNetworkError, match=r"graphs\[0\].*not supported by the mobile"):
-        mobile_bounds([G, G], Gaussian(1.0), sigma_displacement=0.1)
-    H = _agent_and_anchors()
-    H.nodes["a"]["pos_sigma"] = 0.1
-    with pytest.raises(InvalidNetworkError, match="not supported by the mobile"):
-        mobile_bounds([H], Gaussian(1.0), sigma_displacement=0.1)
