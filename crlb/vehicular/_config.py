@@ -21,6 +21,7 @@ Configuration file (TOML)::
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -35,7 +36,7 @@ from crlb._lib.validate import integer, real
 from crlb.errors import InvalidParameterError
 
 from ._filter import FilterSettings
-from ._scenario import Scenario, _dataclass_from_mapping
+from ._scenario import Scenario, _dataclass_from_mapping, infinite_from_text
 
 __all__ = [
     "RunConfig",
@@ -133,7 +134,12 @@ class RunConfig:
         real("lost_error", self.lost_error, unit="m", minimum=0.0, allow_inf=True)
 
     def to_dict(self) -> dict:
-        """The configuration as plain data (the inverse of :func:`config_from_mapping`)."""
+        """The configuration as plain data (the inverse of :func:`config_from_mapping`).
+
+        Strict JSON: an infinite setting (``prior_sigma``, ``lost_error``) is
+        the text ``"inf"``, which :func:`config_from_mapping` reads back as
+        the float.
+        """
 
         def plain(obj):
             out = {}
@@ -141,7 +147,9 @@ class RunConfig:
                 if not f.init:
                     continue
                 v = getattr(obj, f.name)
-                if isinstance(v, tuple):
+                if isinstance(v, float) and math.isinf(v):  # JSON has no inf: the reader's text
+                    v = "inf" if v > 0 else "-inf"
+                elif isinstance(v, tuple):
                     v = [x if isinstance(x, (int, float, str)) else str(x) for x in v]
                 elif not isinstance(v, (int, float, str, bool, type(None))):
                     v = str(v)
@@ -153,6 +161,7 @@ class RunConfig:
 
 
 _TOP_KEYS = {f.name for f in dataclasses.fields(RunConfig)}
+_TOP_FIELDS = {f.name: f for f in dataclasses.fields(RunConfig)}
 
 
 def config_from_mapping(spec: Mapping, source: str = "config") -> RunConfig:
@@ -193,7 +202,11 @@ def config_from_mapping(spec: Mapping, source: str = "config") -> RunConfig:
                 param=str(key),
             )
     try:
-        kw: dict[str, Any] = {k: v for k, v in spec.items() if k not in ("scenario", "filter")}
+        kw: dict[str, Any] = {
+            k: infinite_from_text(v, _TOP_FIELDS[k])
+            for k, v in spec.items()
+            if k not in ("scenario", "filter")
+        }
         kw["scenario"] = _dataclass_from_mapping(Scenario, spec.get("scenario", {}), "scenario")
         kw["filter"] = _dataclass_from_mapping(FilterSettings, spec.get("filter", {}), "filter")
         return RunConfig(**kw)

@@ -72,9 +72,20 @@ Satellites
     uniform in ``mask_deg`` and sees the healthy satellites above it (elevation
     computed from the vehicle's own position). Satellite ranges are exact
     3-D distances plus LOS noise ``N(0, sigma_sat^2)`` or NLOS
-    ``ExGaussian(sigma_sat, tau_sat)``; there is no clock bias and no
-    ionospheric/tropospheric delay (as in the paper). Vehicles are estimated
-    in 2-D at height 0; a satellite contributes its horizontal gradient.
+    ``ExGaussian(sigma_sat, tau_sat)``; there is no ionospheric/tropospheric
+    delay, and by default no clock bias (as in the paper). Vehicles are
+    estimated in 2-D at height 0; a satellite contributes its horizontal
+    gradient.
+
+Receiver clocks
+    With ``satellite_links="pseudorange"`` every satellite reading also holds
+    the vehicle's receiver clock bias ``b_t`` [m], a random walk
+    ``b_t = b_{t-1} + N(0, clock_drift_sigma^2)`` from ``b_0 = 0`` (its own
+    stream; the start value does not matter to the bounds, which have no
+    prior on the clock). The satellite edges then have
+    ``modality="pseudorange"`` and the bounds estimate the clock with the
+    position (:func:`crlb.mobile_bounds`); the particle filter does not
+    (:func:`crlb.vehicular.run_filter` refuses such a scenario).
 
 INS
     Between steps every vehicle reads its displacement,
@@ -82,9 +93,11 @@ INS
 
 Initial fix
     Every vehicle starts with a coarse fix ``u0 = u_1 + N(0, prior_sigma^2 I)``
-    (the paper is silent on initialisation). The filter starts from it and the
-    bounds in :mod:`crlb.vehicular` add the same prior information
-    ``I / prior_sigma^2`` to the first step; ``prior_sigma = inf`` means no prior.
+    (the paper is silent on initialisation). The filter starts from it, and
+    the first step's graph carries the same information as the node attribute
+    ``prior_sigma`` of every vehicle (:mod:`crlb.network`), which
+    :func:`crlb.mobile_bounds` adds to that step; ``prior_sigma = inf`` means
+    no prior.
 
 Random streams
     ``np.random.SeedSequence(seed).spawn`` gives independent streams for the
@@ -144,7 +157,8 @@ __all__ = [
 #: 30 mph in m/s.
 MPH = 0.44704
 
-_STREAMS = ("motion", "links", "noise", "ins", "masks", "prior")
+#: The spawned random streams; a new stream goes last (the others keep their seeds).
+_STREAMS = ("motion", "links", "noise", "ins", "masks", "prior", "clock")
 _NOMINAL = {"gps": gps_nominal, "galileo": galileo_nominal}
 
 
@@ -222,6 +236,13 @@ class Scenario:
         bounds add the same ``1 / lane_sigma^2`` per step). ``None`` (the
         default, or ``inf``) = off; a small value approximates a hard lane
         constraint.
+    satellite_links : {"range", "pseudorange"}
+        ``"range"`` (the paper): satellite readings are ranges. ``"pseudorange"``:
+        they also hold the vehicle's receiver clock bias, a random walk
+        estimated by the bounds (see the module notes).
+    clock_drift_sigma : float or None
+        Standard deviation of the clock bias's change per step [m per step]
+        (finite, > 0); required with ``"pseudorange"``, ignored otherwise.
 
     Raises
     ------
@@ -262,6 +283,8 @@ class Scenario:
     mask_deg: tuple[float, float] = (55.0, 85.0)
     prior_sigma: float = 10.0
     lane_sigma: float | None = None
+    satellite_links: str = "range"
+    clock_drift_sigma: float | None = None
     _almanacs: tuple = field(default=(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -285,6 +308,7 @@ class Scenario:
         if self.lane_sigma is not None:
             lane = real("lane_sigma", self.lane_sigma, unit="m", minimum=0.0, allow_inf=True)
             s(self, "lane_sigma", lane if math.isfinite(lane) else None)
+        self._check_clock()
         for name in ("alpha", "alpha_sat"):
             v = getattr(self, name)
             if v is None and name == "alpha_sat":
@@ -324,7 +348,36 @@ class Scenario:
             ) from None
         self.noise_models()  # sigma and tau within the noise models' ranges, checked now
 
+    def _check_clock(self) -> None:
+        links = self.satellite_links
+        if links not in ("range", "pseudorange"):
+            raise InvalidParameterError(
+                f"satellite_links must be 'range' or 'pseudorange', got {quote(links)}",
+                param="satellite_links",
+            )
+        drift = self.clock_drift_sigma
+        if drift is None:
+            if links == "pseudorange":
+                raise InvalidParameterError(
+                    "satellite_links='pseudorange' needs clock_drift_sigma, the standard "
+                    "deviation of the receiver clock's change per step [m]",
+                    param="clock_drift_sigma",
+                )
+            return
+        drift = real("clock_drift_sigma", drift, unit="m per step", minimum=0.0)
+        object.__setattr__(self, "clock_drift_sigma", drift)
+
     # ---- derived quantities ------------------------------------------------------------------
+
+    @property
+    def pseudorange(self) -> bool:
+        """Whether the satellite readings hold a receiver clock bias."""
+        return self.satellite_links == "pseudorange"
+
+    @property
+    def bound_clock_drift(self) -> float | None:
+        """``clock_drift_sigma`` for the bounds: None without pseudoranges [m per step]."""
+        return self.clock_drift_sigma if self.pseudorange else None
 
     @property
     def n_vehicles(self) -> int:
@@ -440,6 +493,22 @@ def scenario_from_mapping(spec: Mapping, where: str = "scenario") -> Scenario:
     return _dataclass_from_mapping(Scenario, spec, where)
 
 
+#: How :meth:`crlb.vehicular.RunConfig.to_dict` writes an infinite float (JSON has no inf).
+INFINITY_TEXT = {"inf": math.inf, "-inf": -math.inf}
+
+
+def infinite_from_text(value, f: dataclasses.Field):
+    """``value``, or the float it names when it is ``"inf"``/``"-inf"`` and ``f`` holds a float.
+
+    The inverse of the configuration's JSON form of infinity (``prior_sigma =
+    inf``, ``lost_error = inf``); any other text stays as it is (and is refused
+    by the field's check).
+    """
+    if isinstance(value, str) and value in INFINITY_TEXT and "float" in str(f.type):
+        return INFINITY_TEXT[value]
+    return value
+
+
 def _dataclass_from_mapping(cls, spec: Mapping, where: str):
     if not isinstance(spec, Mapping):
         raise InvalidParameterError(
@@ -457,7 +526,7 @@ def _dataclass_from_mapping(cls, spec: Mapping, where: str):
     for key, value in spec.items():
         if isinstance(value, list):
             value = tuple(value)
-        kw[key] = value
+        kw[key] = infinite_from_text(value, known[key])
     try:
         return cls(**kw)
     except InvalidParameterError as exc:  # exc.param names the setting at fault, if one is
@@ -510,6 +579,9 @@ class Simulation:
         The true distance [m] (minimum image for V2V, 3-D for satellites).
     link_los : ndarray of bool, shape (L,)
         True LOS/NLOS state of the reading.
+    clock : ndarray, shape (T, N), or None
+        Receiver clock bias of each vehicle [m], in every satellite reading
+        (``satellite_links="pseudorange"``); None without.
     """
 
     scenario: Scenario
@@ -528,6 +600,7 @@ class Simulation:
     link_range: NDArray[np.float64]
     link_true: NDArray[np.float64]
     link_los: NDArray[np.bool_]
+    clock: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         freeze_arrays(self)
@@ -552,19 +625,28 @@ class Simulation:
         """Per link: the partner is a satellite."""
         return self.link_b >= self.n_vehicles
 
-    def graph(self, t: int) -> nx.Graph:
+    def graph(self, t: int, *, prior: bool = True) -> nx.Graph:
         """The network of step ``t`` (conventions of :mod:`crlb.network`).
 
         Agents ``0..N-1`` with ``pos`` = true position (x unwrapped), the
         satellites seen at that step as 3-D anchors, V2V edges of
-        link_class ``"veh"`` and satellite edges of link_class ``"sat"``; edge
-        attributes ``range`` (the reading [m]) and ``los`` (bool); graph
-        attribute ``torus = (road_length, inf)``.
+        link_class ``"veh"`` and satellite edges of link_class ``"sat"``
+        (``modality="pseudorange"`` with ``satellite_links="pseudorange"``);
+        edge attributes ``range`` (the reading [m]) and ``los`` (bool); graph
+        attribute ``torus = (road_length, inf)``. At ``t = 0`` every vehicle
+        has ``prior_sigma`` (the scenario's initial fix) unless ``prior`` is
+        false or ``prior_sigma`` is inf.
         """
         N = self.n_vehicles
-        G = nx.Graph(torus=(self.scenario.road_length, math.inf), step=t)
+        sc = self.scenario
+        G = nx.Graph(torus=(sc.road_length, math.inf), step=t)
+        first = prior and t == 0 and sc.prior_sigma < math.inf
+        fix = {"prior_sigma": sc.prior_sigma} if first else {}
         for k in range(N):
-            G.add_node(k, pos=(float(self.truth[t, k, 0]), float(self.truth[t, k, 1])))
+            G.add_node(k, pos=(float(self.truth[t, k, 0]), float(self.truth[t, k, 1])), **fix)
+        sat = {"link_class": "sat"}
+        if sc.pseudorange:
+            sat["modality"] = "pseudorange"
         sl = self.links(t)
         a, b = self.link_a[sl], self.link_b[sl]
         for s in np.unique(b[b >= N]) - N:
@@ -575,12 +657,12 @@ class Simulation:
             if bi < N:
                 G.add_edge(ai, bi, link_class="veh", range=r, los=los)
             else:
-                G.add_edge(ai, self.sat_names[bi - N], link_class="sat", range=r, los=los)
+                G.add_edge(ai, self.sat_names[bi - N], range=r, los=los, **sat)
         return G
 
-    def graphs(self) -> list[nx.Graph]:
-        """The networks of all steps, for :func:`crlb.mobile.mobile_bounds`."""
-        return [self.graph(t) for t in range(self.n_steps)]
+    def graphs(self, *, prior: bool = True) -> list[nx.Graph]:
+        """The networks of all steps, for :func:`crlb.mobile.mobile_bounds` (see :meth:`graph`)."""
+        return [self.graph(t, prior=prior) for t in range(self.n_steps)]
 
     def mean_neighbours(self) -> float:
         """Average number of V2V neighbours per vehicle and step."""
@@ -683,6 +765,11 @@ def simulate(scenario: Scenario | None = None, rng=None) -> Simulation:
     else:  # no information: the centre of the road section
         prior_mean = np.tile([sc.road_length / 2.0, sc.n_lanes * sc.lane_width / 2.0], (N, 1))
 
+    clock = None
+    if sc.pseudorange:  # a random walk from 0 [m]
+        steps = sc.clock_drift_sigma * streams["clock"].standard_normal((T - 1, N))
+        clock = np.concatenate([np.zeros((1, N)), np.cumsum(steps, axis=0)])
+
     sat_enu, sat_names, healthy = _satellites(sc, times)
     S = sat_enu.shape[1]
     lo, hi = sc.mask_deg
@@ -720,6 +807,8 @@ def simulate(scenario: Scenario | None = None, rng=None) -> Simulation:
         g = streams["noise"].standard_normal(Q)
         e = streams["noise"].standard_exponential(Q)
         reading = true_range + sigma_pair * g + np.where(z, 0.0, tau_pair * e)
+        if clock is not None:
+            reading[n_v2v:] += clock[t, sa]
 
         idx = np.flatnonzero(active)
         out_a.append(pa[idx])
@@ -747,6 +836,7 @@ def simulate(scenario: Scenario | None = None, rng=None) -> Simulation:
         link_range=np.concatenate(out_r),
         link_true=np.concatenate(out_true),
         link_los=np.concatenate(out_los),
+        clock=clock,
     )
 
 

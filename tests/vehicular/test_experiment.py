@@ -160,7 +160,8 @@ def test_bounds_with_prior_match_dense_inversion():
     b = scenario_bounds(sim)
     split = split_bounds(sim)
     N, T = sim.n_vehicles, sim.n_steps
-    F = mobile_fisher(sim.graphs(), sc.noise_models(), sigma_ins=sc.sigma_ins, dt=sc.dt)
+    graphs = sim.graphs(prior=False)  # the prior is added below, by hand
+    F = mobile_fisher(graphs, sc.noise_models(), sigma_ins=sc.sigma_ins, dt=sc.dt)
     F = F.toarray() + sp.block_diag([np.eye(2 * N) / 9.0] + [np.zeros((2 * N, 2 * N))] * (T - 1)
                                     ).toarray()  # fmt: skip
     n = 2 * N
