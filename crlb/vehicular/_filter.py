@@ -663,7 +663,8 @@ def run_filter(
     Raises
     ------
     InvalidParameterError
-        A link refers to a vehicle outside the simulation (a corrupt ``sim``).
+        A link refers to a vehicle outside the simulation (a corrupt ``sim``),
+        or the scenario has pseudorange satellite links (no clock state).
 
     Notes
     -----
@@ -687,6 +688,11 @@ def run_filter(
     >>> res.mean.shape, round(float(res.neff.max()))  # N_eff: at most the 100 particles
     ((3, 4, 2), 100)
     """
+    if sim.scenario.pseudorange:  # the particles have no clock state
+        raise InvalidParameterError(
+            "run_filter does not estimate receiver clocks: use "
+            "satellite_links='range' (the bounds handle pseudoranges)"
+        )
     st = FilterSettings() if settings is None else settings
     gen = np.random.default_rng(rng)
     start = time.perf_counter()
