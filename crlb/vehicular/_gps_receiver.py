@@ -222,7 +222,8 @@ def ls_track(sim: Simulation, **kw) -> LsFixes:
     Raises
     ------
     InvalidParameterError
-        A bad keyword value for :func:`ls_fixes`.
+        A bad keyword value for :func:`ls_fixes`, or pseudorange satellite
+        links (no clock in the fix).
 
     Examples
     --------
@@ -232,6 +233,10 @@ def ls_track(sim: Simulation, **kw) -> LsFixes:
     >>> track.position.shape, bool(track.has_fix.all())
     ((2, 4, 2), True)
     """
+    if sim.scenario.pseudorange:  # two unknowns per fix, no clock
+        raise InvalidParameterError(
+            "ls_track does not estimate receiver clocks: use satellite_links='range'"
+        )
     T, N, S = sim.n_steps, sim.n_vehicles, sim.n_satellites
     pos = np.full((T, N, 2), np.nan)
     n_sat = np.zeros((T, N), dtype=np.int64)

@@ -235,7 +235,8 @@ def persistent_bounds(
     ------
     InvalidParameterError
         The problem is too large to assemble (``2 N T`` above
-        :data:`MAX_COORDINATES`), or bad ``n_sequences``/``max_length``.
+        :data:`MAX_COORDINATES`), bad ``n_sequences``/``max_length``, or a
+        scenario with pseudorange satellite links (no clock rows).
 
     Notes
     -----
@@ -250,6 +251,11 @@ def persistent_bounds(
     >>> bool(np.allclose(b.full_rmse, scenario_bounds(sim).full_rmse, rtol=1e-9))
     True
     """
+    if sim.scenario.pseudorange:  # its F has no clock rows
+        raise InvalidParameterError(
+            "persistent_bounds does not model receiver clocks: use "
+            "satellite_links='range' (scenario_bounds has pseudoranges)"
+        )
     T, N = sim.n_steps, sim.n_vehicles
     if 2 * N * T > MAX_COORDINATES:
         raise InvalidParameterError(
