@@ -112,8 +112,8 @@ def clock_block_bounds(
     -----
     Cost ``O(T (d N + C)^3)``. Each step's inverse is read off with
     :func:`crlb.linalg.dense_inverse_blocks` on the unit-diagonal scaling of
-    the information, once for the position blocks (their localizability)
-    and once for the clocks.
+    the information: each agent's position block (its localizability) and
+    each clock on its own.
 
     Examples
     --------
@@ -159,7 +159,10 @@ def _per_step_bounds(info: NDArray[np.float64], blocks: MobileBlocks, rtol: floa
     """Position RMSE, blocks, localizability and per-agent clock bounds of each step's inverse."""
     N, d, C = len(blocks.agents), blocks.dim, blocks.n_clocks
     pos_blocks = np.arange(N)[:, None] + N * np.arange(d)[None, :]
-    clock_blocks = (d * N + np.arange(C))[:, None]
+    clock_rows = d * N + np.arange(C)
+    every = np.full((N + C, d), -1, dtype=np.intp)  # the positions' blocks, then [clock, -1..]
+    every[:N] = pos_blocks
+    every[N:, 0] = clock_rows
     T = info.shape[0]
     cov = np.empty((T, N, d, d))
     ok = np.empty((T, N), dtype=bool)
@@ -168,13 +171,12 @@ def _per_step_bounds(info: NDArray[np.float64], blocks: MobileBlocks, rtol: floa
         diag = np.diag(info[t])
         s = np.sqrt(np.where(diag > 0, diag, 1.0))
         A = info[t] / s[:, None] / s[None, :]  # unit diagonal: the rule is scale-free
-        c, ok[t] = dense_inverse_blocks(A, pos_blocks, rtol)
+        c, good = dense_inverse_blocks(A, every, rtol)  # the rule per block: as two calls
+        ok[t] = good[:N]
         sp_ = s[pos_blocks]
-        cov[t] = c / sp_[:, :, None] / sp_[:, None, :]
-        if C:
-            v, okc = dense_inverse_blocks(A, clock_blocks, rtol)
-            var = np.where(okc, v[:, 0, 0] / s[clock_blocks[:, 0]] ** 2, np.inf)
-            clock[t, blocks.clock_agents] = np.sqrt(var)
+        cov[t] = c[:N] / sp_[:, :, None] / sp_[:, None, :]
+        var = np.where(good[N:], c[N:, 0, 0] / s[clock_rows] ** 2, np.inf)
+        clock[t, blocks.clock_agents] = np.sqrt(var)
     cov[~ok] = np.inf
     return np.sqrt(np.trace(cov, axis1=2, axis2=3)), cov, ok, clock
 

@@ -325,3 +325,22 @@ def test_mobile_takes_pseudoranges_and_refuses_uncertain_anchors():
     H.nodes["a"]["pos_sigma"] = 0.1
     with pytest.raises(InvalidNetworkError, match="not supported by the mobile"):
         mobile_bounds([H], Gaussian(1.0), sigma_displacement=0.1)
+
+
+def test_the_clock_cost_benchmark_runs_small(capsys):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_mobile_clock.py"
+    spec = importlib.util.spec_from_file_location("bench_mobile_clock", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    out = bench.main(["--steps", "3"])
+    assert "CPU time of the bound with clocks" in capsys.readouterr().out
+    for rows in (out["paper"], out["mask30"], out["mask10"]):
+        known, clocks = rows[0], rows[1:]
+        # a clock to estimate never helps; an unknown clock is better than no satellite
+        assert all(r["full"] >= known["full"] * (1 - 1e-12) for r in clocks)
+    none = out["paper"][-1]
+    assert none["satellites"] == 0.0
+    assert all(r["full"] <= none["full"] * (1 + 1e-12) for r in out["paper"][1:-1])
