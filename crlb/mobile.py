@@ -258,7 +258,7 @@ def ins_information(n_agents: int, n_steps: int, sigma: float, *, dim: int = 2) 
     return sp.csr_array(sp.kron(path, sp.eye_array(dim * N), format="csr"))
 
 
-def clock_drift(value: float | None, blocks: MobileBlocks) -> float | None:
+def _clock_drift(value: float | None, blocks: MobileBlocks) -> float | None:
     """The validated ``clock_drift_sigma`` [m per step], required when ``blocks`` have clocks.
 
     Parameters
@@ -348,10 +348,10 @@ def mobile_fisher(
     FG = sp.block_diag([sp.csr_array(B) for B in b.blocks], format="csr")
     if not b.n_clocks:
         if clock_drift_sigma is not None:
-            clock_drift(clock_drift_sigma, b)  # validated even when unused
+            _clock_drift(clock_drift_sigma, b)  # validated even when unused
         T = b.blocks.shape[0]
         return sp.csr_array(FG + ins_information(len(b.agents), T, sigma, dim=b.dim))
-    q = _coupling_diagonal(b, sigma, clock_drift(clock_drift_sigma, b))
+    q = _coupling_diagonal(b, sigma, _clock_drift(clock_drift_sigma, b))
     path = ins_information(1, b.blocks.shape[0], 1.0, dim=1)  # the path Laplacian L_T
     return sp.csr_array(FG + sp.kron(path, sp.diags_array(q), format="csr"))
 
@@ -761,11 +761,11 @@ def mobile_bounds(
         from .mobile_clock import clock_block_bounds  # crlb.mobile_clock builds on this module
 
         return clock_block_bounds(
-            blocks, sigma, clock_drift(clock_drift_sigma, blocks),
+            blocks, sigma, _clock_drift(clock_drift_sigma, blocks),
             smoothing=smoothing, causal=causal, rtol=rtol,
         )  # fmt: skip
     if clock_drift_sigma is not None:
-        clock_drift(clock_drift_sigma, blocks)  # validated even when unused
+        _clock_drift(clock_drift_sigma, blocks)  # validated even when unused
     G = np.asarray(blocks.blocks)
     if motion is not None:
         from .motion import motion_block_bounds  # crlb.motion builds on this module

@@ -2,7 +2,9 @@
 
 A scenario is a JSON object ``{"dt", "sigma_ins" | "sigma_displacement", "graphs"}``
 with one networkx node-link graph per step, read and checked as
-:func:`crlb.read_network` reads a network; :func:`run_mobile` computes its
+:func:`crlb.read_network` reads a network, and ``"clock_drift_sigma"`` [m per
+step] when the graphs have pseudorange links (receiver clocks, see
+:func:`crlb.mobile_bounds`); :func:`run_mobile` computes its
 :func:`crlb.mobile_bounds` and :func:`mobile_summary` prints them.
 """
 
@@ -18,6 +20,7 @@ import numpy as np
 from crlb._lib.files import MAX_DATA_BYTES, read_json
 from crlb._lib.jsonio import numpy_default
 from crlb._lib.quote import quote
+from crlb._lib.validate import real
 
 from .errors import InvalidNetworkError, InvalidParameterError
 from .mobile import displacement_sigma, mobile_bounds
@@ -26,6 +29,11 @@ from .network_files import network_from_data
 __all__ = ["mobile_summary", "read_mobile", "run_mobile", "write_mobile"]
 
 _INS_KEYS = ("sigma_ins", "dt", "sigma_displacement")
+_CLOCK_KEY = "clock_drift_sigma"
+
+
+def _drift(value) -> float:
+    return real(_CLOCK_KEY, value, unit="m per step", minimum=0.0, allow_inf=True)
 
 
 def write_mobile(
@@ -35,6 +43,7 @@ def write_mobile(
     sigma_ins: float | None = None,
     dt: float | None = None,
     sigma_displacement: float | None = None,
+    clock_drift_sigma: float | None = None,
 ) -> None:
     """Write a mobile scenario as JSON: ``{"dt", "sigma_ins" | "sigma_displacement", "graphs"}``.
 
@@ -47,6 +56,8 @@ def write_mobile(
         (``edges="edges"``).
     sigma_ins, dt, sigma_displacement
         INS noise ([m/s] with [s], or [m]); validated as in :func:`~crlb.mobile.displacement_sigma`.
+    clock_drift_sigma : float, optional
+        Random-walk receiver clock noise [m per step] (graphs with pseudorange links).
 
     Examples
     --------
@@ -65,6 +76,8 @@ def write_mobile(
         for k, v in zip(_INS_KEYS, (sigma_ins, dt, sigma_displacement), strict=True)
         if v is not None
     }
+    if clock_drift_sigma is not None:
+        doc[_CLOCK_KEY] = _drift(clock_drift_sigma)
     doc["graphs"] = [nx.node_link_data(G, edges="edges") for G in graphs]
     Path(path).write_text(json.dumps(doc, indent=1, default=numpy_default))
 
@@ -87,7 +100,8 @@ def read_mobile(path: str | Path) -> tuple[list[nx.Graph], dict]:
     graphs : list of networkx.Graph
     ins : dict
         The INS keys present in the file (``sigma_ins`` [m/s] and ``dt`` [s],
-        or ``sigma_displacement`` [m]); pass them to :func:`~crlb.mobile_bounds`.
+        or ``sigma_displacement`` [m]), and ``clock_drift_sigma`` [m per step]
+        if present; pass them to :func:`~crlb.mobile_bounds`.
 
     Raises
     ------
@@ -97,7 +111,8 @@ def read_mobile(path: str | Path) -> tuple[list[nx.Graph], dict]:
         or holds a malformed graph (named by its key path,
         ``graphs[2].nodes[0].pos``, in the message and in ``exc.param``).
     InvalidParameterError
-        INS values that :func:`~crlb.mobile.displacement_sigma` refuses (``exc.path`` set).
+        INS values that :func:`~crlb.mobile.displacement_sigma` refuses, or a
+        ``clock_drift_sigma`` that is not a positive number (``exc.path`` set).
     """
     source = str(path)
     doc = read_json(path, error=InvalidNetworkError, limit=MAX_DATA_BYTES, what="mobile scenario")
@@ -107,11 +122,11 @@ def read_mobile(path: str | Path) -> tuple[list[nx.Graph], dict]:
             "graphs",
             path=source,
         )
-    unknown = [k for k in doc if k not in ("graphs", *_INS_KEYS)]
+    unknown = [k for k in doc if k not in ("graphs", *_INS_KEYS, _CLOCK_KEY)]
     if unknown:
         raise InvalidNetworkError(
             f"{source}: unknown key {quote(unknown[0])} (a mobile scenario has the keys "
-            f"graphs, {', '.join(_INS_KEYS)})",
+            f"graphs, {', '.join(_INS_KEYS)}, {_CLOCK_KEY})",
             path=source,
             param=str(unknown[0]),
         )
@@ -120,13 +135,13 @@ def read_mobile(path: str | Path) -> tuple[list[nx.Graph], dict]:
         for i, g in enumerate(doc["graphs"])
     ]
     ins = {k: doc[k] for k in _INS_KEYS if k in doc}
-    if ins:
-        try:
+    try:
+        if ins:
             displacement_sigma(**ins)
-        except InvalidParameterError as exc:
-            raise InvalidParameterError(
-                f"{source}: {exc}", **{**exc.fields, "path": source}
-            ) from None
+        if _CLOCK_KEY in doc:
+            ins[_CLOCK_KEY] = _drift(doc[_CLOCK_KEY])
+    except InvalidParameterError as exc:
+        raise InvalidParameterError(f"{source}: {exc}", **{**exc.fields, "path": source}) from None
     return graphs, ins
 
 
@@ -137,6 +152,7 @@ def run_mobile(
     sigma_ins: float | None = None,
     dt: float | None = None,
     sigma_displacement: float | None = None,
+    clock_drift_sigma: float | None = None,
     smoothing: bool = True,
     causal: bool = True,
     modalities: Mapping | None = None,
@@ -151,6 +167,8 @@ def run_mobile(
         As in :func:`~crlb.mobile_bounds`.
     sigma_ins, dt, sigma_displacement : float, optional
         Override the file's INS noise (all three keys of the file are then ignored).
+    clock_drift_sigma : float, optional
+        Override the file's receiver clock noise [m per step].
     smoothing, causal : bool
         Which bounds to compute.
     modalities : dict, optional
@@ -161,9 +179,12 @@ def run_mobile(
     dict
         ``{"file", "sigma_displacement" [m], "agents", "n_steps", "full", "causal"}``,
         each bound ``{"rmse": [[per agent] per step] [m] (None = inf),
-        "localizable", "mean_rmse" (per step; None if some agent is inf)}``.
+        "localizable", "mean_rmse" (per step; None if some agent is inf)}``
+        (and ``clock_rmse`` [m] with clocks).
     """
     graphs, ins = read_mobile(path)
+    in_file = ins.pop(_CLOCK_KEY, None)
+    drift = in_file if clock_drift_sigma is None else clock_drift_sigma
     if any(v is not None for v in (sigma_ins, dt, sigma_displacement)):
         ins = {"sigma_ins": sigma_ins, "dt": dt, "sigma_displacement": sigma_displacement}
     try:
@@ -174,6 +195,7 @@ def run_mobile(
         graphs,
         noise,
         sigma_displacement=sigma,
+        clock_drift_sigma=drift,
         smoothing=smoothing,
         causal=causal,
         modalities=modalities,

@@ -87,3 +87,35 @@ def test_unreadable_files(tmp_path):
         read_mobile(p)
     with pytest.raises(InvalidNetworkError, match="is a directory"):
         read_mobile(tmp_path)
+
+
+def test_a_scenario_file_with_pseudoranges_and_its_clock_noise(tmp_path):
+    import numpy as np
+
+    import crlb
+    from crlb.mobile_files import run_mobile
+
+    G = nx.Graph()
+    G.add_node("car", pos=(0.0, 0.0), prior_sigma=5.0)
+    for i, p in enumerate([(2e7, 0, 2e7), (-2e7, 0, 2e7), (0, 2e7, 2e7), (0, -2e7, 2e7)]):
+        G.add_node(i, pos=p, anchor=True)
+        G.add_edge("car", i, modality="pseudorange")
+    path = tmp_path / "clock.json"
+    crlb.write_mobile(path, [G, G, G], sigma_displacement=0.5, clock_drift_sigma=0.1)
+    graphs, ins = crlb.read_mobile(path)
+    assert ins == {"sigma_displacement": 0.5, "clock_drift_sigma": 0.1}
+    assert graphs[0].nodes["car"]["prior_sigma"] == 5.0
+    out = run_mobile(path, crlb.Gaussian(1.0))
+    ref = crlb.mobile_bounds([G, G, G], crlb.Gaussian(1.0), **ins)
+    np.testing.assert_array_equal(out["full"]["clock_rmse"], ref.full_clock_rmse.tolist())
+    other = run_mobile(path, crlb.Gaussian(1.0), clock_drift_sigma=2.0)  # the override wins
+    assert other["full"]["clock_rmse"] != out["full"]["clock_rmse"]
+    crlb.write_mobile(path, [G, G], sigma_displacement=0.5)
+    with pytest.raises(InvalidParameterError, match="give clock_drift_sigma"):
+        run_mobile(path, crlb.Gaussian(1.0))
+    text = path.read_text().replace(
+        '"sigma_displacement"', '"clock_drift_sigma": -1, "sigma_displacement"'
+    )
+    path.write_text(text)
+    with pytest.raises(InvalidParameterError, match="clock_drift_sigma"):
+        crlb.read_mobile(path)
