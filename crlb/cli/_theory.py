@@ -162,6 +162,9 @@ def add_mobile(p: argparse.ArgumentParser) -> None:
     ins.add_argument(
         "--sigma-displacement", type=float, metavar="M", help="displacement noise per step [m]"
     )
+    ins.add_argument(
+        "--clock-drift-sigma", type=float, metavar="M", help="receiver clock noise per step [m]"
+    )
     mot = p.add_argument_group("motion model instead of the INS random walk (crlb.motion)")
     mot.add_argument(
         "--motion",
@@ -201,6 +204,7 @@ def run_mobile(args: argparse.Namespace) -> None:
         sigma_ins=args.sigma_ins,
         dt=args.dt,
         sigma_displacement=args.sigma_displacement,
+        clock_drift_sigma=args.clock_drift_sigma,
         smoothing=not args.causal_only,
         causal=not args.full_only,
     )
