@@ -50,10 +50,15 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
+# Single-threaded BLAS, before numpy loads it, so that the ratios compare one core against one core
+# (a caller's explicit setting wins).
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from crlb.linalg import block_tridiagonal_matrix
-from crlb.mobile import block_tridiagonal_bounds
+import numpy as np  # noqa: E402
+
+from crlb.linalg import block_tridiagonal_matrix  # noqa: E402
+from crlb.mobile import block_tridiagonal_bounds  # noqa: E402
 
 RING = 1000.0  # ring road length [m]
 SPEED = 13.4  # 30 mph [m/s]
