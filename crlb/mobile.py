@@ -42,6 +42,11 @@ A state that is not identifiable (at ``t = 1`` before an agent has seen any
 anchor, say) has an infinite bound; that is normal here and is reported as
 ``inf``, never as a number.
 
+Pseudorange links add a random-walk receiver clock per agent and step
+(``clock_drift_sigma``, :mod:`crlb.mobile_clock`), and a node ``prior_sigma``
+adds prior information to its step (:mod:`crlb.mobile_blocks`); see
+:func:`mobile_bounds`.
+
 Examples
 --------
 One agent ranges to two anchors at right angles (sigma = 1 m, variance 1 m^2
