@@ -39,7 +39,15 @@ _LAZY: dict[str, tuple[str, ...]] = {
     ),
     ".fisher": ("fisher_matrix", "geometry_matrix"),
     ".information": ("fisher_information", "los_nlos_information"),
-    ".measurements": ("RSS", "Bearing", "Elevation", "Range"),
+    ".measurements": (
+        "RSS",
+        "Bearing",
+        "Elevation",
+        "Proximity",
+        "Pseudorange",
+        "QuantizedRSS",
+        "Range",
+    ),
     ".mobile": (
         "MobileBounds",
         "ins_information",
@@ -89,7 +97,7 @@ if TYPE_CHECKING:  # what type checkers and IDEs see; at run time the table abov
     )
     from .fisher import fisher_matrix, geometry_matrix
     from .information import fisher_information, los_nlos_information
-    from .measurements import RSS, Bearing, Elevation, Range
+    from .measurements import RSS, Bearing, Elevation, Proximity, Pseudorange, QuantizedRSS, Range
     from .mobile import (
         MobileBounds,
         ins_information,
@@ -141,6 +149,9 @@ __all__ = [
     "NotIdentifiableError",
     "NotLocalizableError",
     "PositionBounds",
+    "Proximity",
+    "Pseudorange",
+    "QuantizedRSS",
     "Range",
     "SweepError",
     "Uniform",

@@ -85,3 +85,16 @@ def test_subpackage_loads_on_first_use():
 def test_theory_modules_are_attributes_as_before_the_lazy_top_level():
     code = "import crlb; assert crlb.mobile.mobile_bounds is crlb.mobile_bounds; crlb.errors"
     assert _loaded_after(code, ("crlb.mobile", "crlb.errors")) == ["crlb.errors", "crlb.mobile"]
+
+
+def test_new_measurement_models_are_top_level_names():
+    from crlb import measurements
+
+    for name in ("Pseudorange", "QuantizedRSS", "Proximity"):
+        assert name in crlb.__all__ and name in crlb._LAZY[".measurements"]
+        assert getattr(crlb, name) is getattr(measurements, name)
+
+
+def test_lazy_table_and_all_agree():
+    table = {name for names in crlb._LAZY.values() for name in names}
+    assert table == set(crlb.__all__)
