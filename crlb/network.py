@@ -322,7 +322,7 @@ def extract_links(
     modalities : dict, optional
         Extra or replacement measurement models.
     nuisance : bool
-        Read ``pos_sigma`` and ``prior_sigma`` (graphs only): anchors with a
+        Read ``pos_sigma`` and ``prior_sigma``: anchors with a
         ``pos_sigma`` become position parameters after the agents
         (``Links.n_uncertain``), and ``Links.prior`` holds the priors'
         information. False (default): every anchor is exact and priors are
@@ -340,7 +340,7 @@ def extract_links(
     from .arrays import ArrayNetwork  # the array network builds on this module
 
     if isinstance(G, ArrayNetwork):
-        return G.links(modalities)
+        return G.links(modalities, nuisance=nuisance)
     if not isinstance(G, nx.Graph):
         raise InvalidNetworkError(
             f"expected a networkx graph or a crlb.ArrayNetwork, got {type(G).__name__}"
