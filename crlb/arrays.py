@@ -37,10 +37,17 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
-from crlb._lib.frozen import freeze_arrays
+from crlb._lib.frozen import freeze_arrays, readonly
 from crlb._lib.nodelink import MAX_COORDINATE
 from crlb._lib.validate import positive
 
+from .array_priors import (
+    graph_sigmas,
+    node_sigmas,
+    prior_information,
+    sigma_value,
+    uncertain_anchors,
+)
 from .errors import InvalidNetworkError, InvalidParameterError
 from .measurements import Modality, default_modalities
 from .network import (
@@ -75,9 +82,10 @@ class ArrayNetwork:
     link_class, modality : tuple of str
         Distinct names; ``class_code`` and ``modality_code`` index them per link.
     class_code, modality_code : ndarray of int, shape (L,)
-    params : dict of str to ndarray, shape (L,)
-        Per-link model parameters (``path_loss_exponent``); NaN takes the
-        model's default.
+    params : dict of str to ndarray, shape (L,) or (L, K)
+        Per-link model parameters (``path_loss_exponent``, ``sigma_db``, ...;
+        NaN takes the model's default) and list-valued ones (``thresholds``:
+        one row per link, NaN-padded; a shared list is a broadcast view).
     dim : int
         The agents' (estimation) dimension: ``D``, or 2 for 2-D agents with
         3-D anchors (agents at height 0, as in a graph).
@@ -87,6 +95,12 @@ class ArrayNetwork:
         Node labels (None: ``0..n-1``).
     multigraph : bool
         Whether a pair may be linked more than once.
+    pos_sigma, prior_sigma : ndarray or None
+        Node priors, shape ``(n,)`` (standard deviations [m]) or ``(n, d, d)``
+        (covariances [m^2]), NaN where not given (:mod:`crlb.array_priors`):
+        ``pos_sigma`` of the uncertain anchors, ``prior_sigma`` of the agents
+        with a prior; None when no node has one. Read with ``nuisance=True``
+        (:func:`crlb.network_bounds` does), as the graph's node attributes.
     """
 
     pos: NDArray[np.float64]
@@ -101,11 +115,13 @@ class ArrayNetwork:
     torus: NDArray[np.float64] | None = None
     labels: tuple | None = None
     multigraph: bool = False
+    pos_sigma: NDArray[np.float64] | None = None
+    prior_sigma: NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         freeze_arrays(self)
-        for value in self.params.values():
-            value.setflags(write=False)
+        for name, value in self.params.items():
+            self.params[name] = readonly(value)
 
     @property
     def n_nodes(self) -> int:
@@ -128,13 +144,28 @@ class ArrayNetwork:
         """Anchor labels in node order."""
         return [self.nodes[i] for i in np.flatnonzero(self.anchor)]
 
-    def links(self, modalities: Mapping[str, Modality] | None = None) -> Links:
-        """The measurements as :class:`crlb.network.Links`, as for a graph."""
+    def links(
+        self, modalities: Mapping[str, Modality] | None = None, *, nuisance: bool = False
+    ) -> Links:
+        """The measurements as :class:`crlb.network.Links`, as for a graph.
+
+        ``nuisance=True`` reads ``pos_sigma`` and ``prior_sigma`` (uncertain
+        anchors become parameters after the agents, with the priors), as
+        :func:`crlb.network.extract_links` does for a graph.
+        """
         nodes = self.nodes
         _require_agents(self.anchor)
+        exact, prior = self.anchor, None
+        if nuisance:
+            uncertain, prior = prior_information(
+                self.pos_sigma, self.prior_sigma, self.anchor, self.pos, self.dim, nodes
+            )
+            exact = self.anchor & ~uncertain  # uncertain anchors are parameters, like agents
         first, second, kept, labels = _orient_links(
-            nodes, self.anchor, self.edges[:, 0], self.edges[:, 1]
+            nodes, exact, self.edges[:, 0], self.edges[:, 1]
         )
+        if kept.size < self.n_edges:
+            self._refuse_dropped_clock_links(kept, modalities)
         codes = (
             self.link_class,
             self.class_code[kept],
@@ -142,22 +173,82 @@ class ArrayNetwork:
             self.modality_code[kept],
         )
 
-        def read_param(name: str, default: float, sel: NDArray[np.intp]) -> NDArray[np.float64]:
-            if name not in self.params:
-                return np.full(sel.size, default)
+        def read_param(name: str, default, sel: NDArray[np.intp]) -> NDArray[np.float64]:
+            fill = np.nan if default is None else default  # NaN: a required one is missing
+            if name not in self.params or self.params[name].ndim != 1:
+                return np.full(sel.size, fill)
             values = self.params[name][kept[sel]]
-            return np.where(np.isnan(values), default, values)
+            return np.where(np.isnan(values), fill, values)
 
-        return _finish_links(
-            nodes,
-            self.pos,
-            self.dim,
-            self.anchor,
-            (first, second, labels),
-            codes,
-            read_param,
-            self.torus,
-            modalities,
+        def read_list(name: str, modality: str, sel: NDArray[np.intp]) -> NDArray[np.float64]:
+            if name not in self.params or self.params[name].ndim != 2:
+                e = labels[int(sel[0])]
+                raise InvalidNetworkError(
+                    f"edge {e!r}: a {modality} link needs the list attribute {name!r}: give "
+                    f"params[{name!r}] as one shared list or an (L, K) array (NaN-padded)",
+                    edge=e,
+                    param=name,
+                )
+            values = np.asarray(self.params[name][kept[sel]])
+            used = ~np.isnan(values).all(axis=0)  # drop the columns that only pad
+            return values[:, : int(np.flatnonzero(used)[-1]) + 1] if used.any() else values[:, :0]
+
+        try:
+            return _finish_links(
+                nodes,
+                self.pos,
+                self.dim,
+                exact,
+                (first, second, labels),
+                codes,
+                read_param,
+                self.torus,
+                modalities,
+                read_list=read_list,
+                agent_mask=~self.anchor,
+                prior=prior,
+            )
+        except InvalidNetworkError as exc:
+            raise self._located(exc) from None
+
+    def _refuse_dropped_clock_links(self, kept: NDArray[np.intp], modalities) -> None:
+        """A clock-bias link between exact anchors is an error (as for a graph), not dropped."""
+        registry = (
+            default_modalities() if modalities is None else {**default_modalities(), **modalities}
+        )
+        dropped = np.ones(self.n_edges, dtype=bool)
+        dropped[kept] = False
+        for j, name in enumerate(self.modality):
+            if name in registry and registry[name].clock_bias:
+                bad = np.flatnonzero(dropped & (self.modality_code == j))
+                if bad.size:
+                    u, v = (self.nodes[i] for i in self.edges[bad[0]])
+                    raise InvalidNetworkError(
+                        f"edge {(u, v)!r} (edges[{int(bad[0])}]): the {name} link joins two "
+                        "anchors: there is no agent clock bias to hold",
+                        edge=(u, v),
+                        param="modality",
+                    )
+
+    def _located(self, exc: InvalidNetworkError) -> InvalidNetworkError:
+        """``exc`` with the row of the edge (and of its parameter array) it names, if unique."""
+        if exc.edge is None or exc.edge[0] == exc.edge[1]:
+            return exc
+        index = {n: i for i, n in enumerate(self.nodes)} if self.labels is not None else None
+        try:
+            u, v = (x if index is None else index[x] for x in exc.edge)
+        except (KeyError, TypeError):
+            return exc
+        E = self.edges
+        rows = np.flatnonzero(((E[:, 0] == u) & (E[:, 1] == v)) | ((E[:, 0] == v) & (E[:, 1] == u)))
+        if rows.size != 1:
+            return exc
+        j = int(rows[0])
+        where = f"edges[{j}]"
+        if exc.param in self.params:
+            where += f", params[{exc.param!r}][{j}]"
+        return InvalidNetworkError(
+            f"{exc} ({where})", node=exc.node, edge=exc.edge, param=exc.param
         )
 
     def to_networkx(self) -> nx.Graph:
@@ -175,6 +266,12 @@ class ArrayNetwork:
             (nodes[i], {"pos": tuple(p), "anchor": True} if a else {"pos": tuple(p[: self.dim])})
             for i, (p, a) in enumerate(zip(self.pos.tolist(), self.anchor))
         )
+        for name, arr in (("pos_sigma", self.pos_sigma), ("prior_sigma", self.prior_sigma)):
+            if arr is None:
+                continue
+            for i in np.flatnonzero(~np.isnan(arr.reshape(self.n_nodes, -1)).all(axis=1)):
+                if arr is self.prior_sigma or np.any(arr[i] != 0):  # 0: an exact anchor
+                    G.nodes[nodes[i]][name] = sigma_value(arr, int(i))
         G.add_edges_from(
             (nodes[u], nodes[v], self._edge_data(j)) for j, (u, v) in enumerate(self.edges.tolist())
         )
@@ -187,7 +284,11 @@ class ArrayNetwork:
         if self.modality[self.modality_code[j]] != "range":
             data["modality"] = self.modality[self.modality_code[j]]
         for name, values in self.params.items():
-            if not np.isnan(values[j]):
+            if values.ndim == 2:  # a list attribute: its numbers, without the padding
+                row = values[j][~np.isnan(values[j])]
+                if row.size:
+                    data[name] = row.tolist()
+            elif not np.isnan(values[j]):
                 data[name] = float(values[j])
         return data
 
@@ -195,9 +296,10 @@ class ArrayNetwork:
     def from_networkx(cls, G: nx.Graph) -> ArrayNetwork:
         """The arrays of a graph that follows crlb's conventions (validated as for the graph).
 
-        Node labels, positions (agents and anchors), anchor flags, link classes,
-        modalities, per-edge model parameters and the torus are kept; other
-        attributes are not.
+        Node labels, positions (agents and anchors), anchor flags, ``pos_sigma``
+        and ``prior_sigma``, link classes, modalities, per-edge model
+        parameters (numbers and lists, such as ``thresholds``) and the torus
+        are kept; other attributes are not.
         """
         if isinstance(G, ArrayNetwork):
             return G
@@ -205,7 +307,7 @@ class ArrayNetwork:
             raise InvalidNetworkError(
                 "an ArrayNetwork holds undirected links; convert the directed graph first"
             )
-        extract_links(G)  # the graph's own validation, with its messages
+        extract_links(G, nuisance=True)  # the graph's own validation, with its messages
         nodes = list(G.nodes)
         index = {n: i for i, n in enumerate(nodes)}
         pos = [G.nodes[n]["pos"] for n in nodes]
@@ -217,10 +319,16 @@ class ArrayNetwork:
         rows = list(G.edges(data=True))
         edges = np.array([[index[u], index[v]] for u, v, _ in rows], dtype=np.intp).reshape(-1, 2)
         datas = [d for _, _, d in rows]
-        known = {k for m in default_modalities().values() for k in m.edge_params}
-        names = sorted({k for d in datas for k in d} & known)
-        params = {k: np.array([float(d.get(k, np.nan)) for d in datas]) for k in names}
+        present = {k for d in datas for k in d}
+        params = {k: np.array([float(d.get(k, np.nan)) for d in datas]) for k in present & _NUMBERS}
+        for k in sorted(present & _LISTS):
+            params[k] = _padded([d.get(k, ()) for d in datas])
         agent_dims = {len(p) for p, a in zip(pos, anchor) if not a}
+        dim = next(iter(agent_dims))
+        sigmas = {
+            name: graph_sigmas([G.nodes[n].get(name) for n in nodes], anchor, dim)
+            for name in ("pos_sigma", "prior_sigma")
+        }
         torus = G.graph.get("torus")
         return array_network(
             P,
@@ -229,11 +337,25 @@ class ArrayNetwork:
             link_class=[d.get("link_class", "default") for d in datas],
             modality=[d.get("modality", "range") for d in datas],
             params=params,
-            dim=agent_dims.pop(),
+            dim=dim,
             torus=None if torus in (None, False) else torus,
             labels=None if nodes == list(range(len(nodes))) else nodes,
             multigraph=G.is_multigraph(),
+            **sigmas,
         )
+
+
+# the per-edge attributes of the built-in models: numbers, and lists of numbers
+_NUMBERS = {k for m in default_modalities().values() for k in m.edge_params}
+_LISTS = {k for m in default_modalities().values() for k in m.edge_lists}
+
+
+def _padded(rows: list) -> NDArray[np.float64]:
+    """Lists of numbers of several lengths as one NaN-padded ``(L, K)`` array."""
+    out = np.full((len(rows), max(map(len, rows), default=0)), np.nan)
+    for r, row in enumerate(rows):
+        out[r, : len(row)] = row
+    return out
 
 
 def _torus_attribute(box: NDArray[np.float64]):
@@ -252,6 +374,8 @@ def array_network(
     torus: float | Sequence[float] | None = None,
     labels: Sequence[Hashable] | None = None,
     multigraph: bool = False,
+    pos_sigma: ArrayLike | None = None,
+    prior_sigma: ArrayLike | None = None,
 ) -> ArrayNetwork:
     """A validated :class:`~crlb.ArrayNetwork` from arrays.
 
@@ -266,7 +390,13 @@ def array_network(
     link_class, modality : str or sequence of str
         One name for every link, or one per link.
     params : mapping of str to array_like, optional
-        Per-link model parameters, shape (L,) (NaN: the model's default).
+        Per-link model parameters of :mod:`crlb.measurements`: numbers
+        (``path_loss_exponent``, ``sigma_db``, ``p0``, ``threshold``), shape
+        (L,) or one number for every link (NaN: the model's default; a
+        required one, such as ``threshold``, NaN where not used); lists
+        (``thresholds``), one shared sequence of K numbers, or per link an
+        (L, K) array or a list of L sequences of several lengths (NaN pads a
+        row at its end).
     dim : int, optional
         The agents' dimension (default: the positions' ``D``; 2 with 3-D
         positions means 2-D agents at height 0 seeing 3-D anchors, whose
@@ -277,6 +407,13 @@ def array_network(
         Node labels (unique, hashable), used in results and error messages.
     multigraph : bool
         Allow a pair to be linked more than once (repeated measurements).
+    pos_sigma : array_like, optional
+        Anchors known up to a Gaussian error: shape (n,) standard deviations
+        [m] or (n, d, d) covariances [m^2], or one number for every anchor;
+        0 or NaN: an exact anchor (and at the agents).
+    prior_sigma : array_like, optional
+        Priors on agents' positions, in the same forms (positive definite);
+        NaN: no prior (NaN or 0 at the anchors).
 
     Returns
     -------
@@ -287,21 +424,53 @@ def array_network(
     InvalidNetworkError
         Wrong shapes or types, a non-finite or too large coordinate (naming
         the node), an endpoint index out of range, a self-loop or a pair linked
-        twice in a simple network (naming the edge), repeated labels.
+        twice in a simple network (naming the edge), repeated labels, a bad
+        parameter value or list (naming the array and the index), a negative,
+        non-symmetric or indefinite ``pos_sigma``/``prior_sigma``, or one on a
+        node of the other kind (naming the array, the index and the node).
 
     Examples
     --------
     >>> net = array_network([[0.0, 0.0], [3.0, 4.0]], [[0, 1]], anchor=[True, False])
     >>> net.links().diff.tolist()
     [[3.0, 4.0]]
+
+    An anchor known to 0.5 m, and an agent with a prior of 10 m:
+
+    >>> net = array_network([[0.0, 0.0], [3.0, 4.0]], [[0, 1]], anchor=[True, False],
+    ...                     pos_sigma=[0.5, np.nan], prior_sigma=10.0)
+    >>> net.links(nuisance=True).n_uncertain
+    1
     """
     return _network(
-        _positions(pos), edges, anchor, link_class, modality, params, dim, torus, labels, multigraph
+        _positions(pos),
+        edges,
+        anchor,
+        link_class,
+        modality,
+        params,
+        dim,
+        torus,
+        labels,
+        multigraph,
+        sigmas=(pos_sigma, prior_sigma),
     )
 
 
 def _network(
-    P, edges, anchor, link_class, modality, params, dim, torus, labels, multigraph, *, known=False
+    P,
+    edges,
+    anchor,
+    link_class,
+    modality,
+    params,
+    dim,
+    torus,
+    labels,
+    multigraph,
+    *,
+    known=False,
+    sigmas=(None, None),
 ) -> ArrayNetwork:
     """`array_network` on validated positions; ``known``: the edges are unique valid pairs."""
     n = P.shape[0]
@@ -319,6 +488,10 @@ def _network(
         _refuse_repeated(E, nodes)
     class_names, class_code = _names("link_class", link_class, E.shape[0])
     modality_names, modality_code = _names("modality", modality, E.shape[0])
+    pos_sigma, prior_sigma = (
+        node_sigmas(name, value, mask, agent_dim, nodes)
+        for name, value in zip(("pos_sigma", "prior_sigma"), sigmas)
+    )
     return ArrayNetwork(
         pos=P,
         anchor=mask,
@@ -332,6 +505,8 @@ def _network(
         torus=box,
         labels=names,
         multigraph=bool(multigraph),
+        pos_sigma=pos_sigma,
+        prior_sigma=prior_sigma,
     )
 
 
@@ -377,10 +552,13 @@ def radius_network(
     labels: Sequence[Hashable] | None = None,
     link_class: str = "default",
     modality: str = "range",
+    pos_sigma: ArrayLike | None = None,
+    prior_sigma: ArrayLike | None = None,
 ) -> ArrayNetwork:
     """Link every pair of nodes within ``radius`` (KD-tree; minimum image on a torus).
 
-    Anchor-anchor pairs are not linked (they carry no information). On a torus
+    Pairs of exact anchors are not linked (they carry no information); a pair
+    with an uncertain anchor (``pos_sigma``) is. On a torus
     the positions may lie anywhere; distances use the minimum image, as the
     Fisher assembly does.
 
@@ -390,7 +568,7 @@ def radius_network(
         Positions [m].
     radius : float
         Link radius R [m]: pairs at distance <= R are linked.
-    anchor, labels, link_class, modality
+    anchor, labels, link_class, modality, pos_sigma, prior_sigma
         As for :func:`~crlb.array_network`.
     torus : float or sequence of float, optional
         Torus side(s) [m], ``inf`` for an axis that is not periodic.
@@ -408,10 +586,24 @@ def radius_network(
     mask = _anchor(anchor, P.shape[0])
     box = None if torus is None else _torus_box(torus, P.shape[1])
     pairs = _pairs_within(P, R, box)
-    pairs = pairs[~(mask[pairs[:, 0]] & mask[pairs[:, 1]])]
+    nodes = _labels(labels, P.shape[0]) or range(P.shape[0])
+    sig = node_sigmas("pos_sigma", pos_sigma, mask, P.shape[1], nodes)
+    exact = mask & ~uncertain_anchors(sig, mask.size)
+    pairs = pairs[~(exact[pairs[:, 0]] & exact[pairs[:, 1]])]
     # the tree's pairs i < j are unique and in range: no need to check them again
     return _network(
-        P, pairs, mask, link_class, modality, None, None, torus, labels, False, known=True
+        P,
+        pairs,
+        mask,
+        link_class,
+        modality,
+        None,
+        None,
+        torus,
+        labels,
+        False,
+        known=True,
+        sigmas=(sig, prior_sigma),
     )
 
 
@@ -572,18 +764,63 @@ def _names(what: str, value, L: int) -> tuple[tuple, NDArray[np.intp]]:
 
 
 def _params(params, L: int) -> dict[str, NDArray[np.float64]]:
+    """Per-link numbers ``(L,)`` and lists ``(L, K)`` (a shared list: a broadcast view)."""
     out = {}
     for name, values in (params or {}).items():
-        arr = np.asarray(values)
-        if not isinstance(name, str) or arr.dtype.kind not in "iuf" or arr.shape != (L,):
-            raise InvalidNetworkError(
-                f"params[{name!r}] must be an array of {L} numbers (one per link)", param=name
-            )
+        if not isinstance(name, str):
+            raise InvalidNetworkError(f"params: the key {name!r} is not a string", param=str(name))
+        is_list = name in _LISTS
+        arr = _padded_list(name, values, L) if is_list else np.asarray(values)
+        if arr.dtype == object or arr.dtype.kind not in "iuf":
+            what = "lists of numbers" if is_list else f"an array of {L} numbers (one per link)"
+            raise InvalidNetworkError(f"params[{name!r}] must be {what}", param=name)
         arr = arr.astype(float)
-        bad = np.flatnonzero(np.isinf(arr))
-        if bad.size:
+        if arr.ndim == 0:
+            arr = np.full(L, float(arr))
+        elif is_list and arr.ndim == 1:  # one list shared by every link
+            arr = np.broadcast_to(arr, (L, arr.size))
+        if arr.shape[:1] != (L,) or arr.ndim not in ((2,) if is_list else (1, 2)):
+            what = f"one list or {L} lists" if is_list else f"an array of {L} numbers"
             raise InvalidNetworkError(
-                f"params[{name!r}][{int(bad[0])}] must be finite (NaN: the default)", param=name
+                f"params[{name!r}] must be {what} (one per link), got shape {arr.shape}",
+                param=name,
             )
+        _check_finite(name, arr)
         out[name] = arr
     return out
+
+
+def _padded_list(name: str, values, L: int):
+    """A list attribute as an array: as given, or ragged rows padded with NaN."""
+    if isinstance(values, np.ndarray):
+        return values
+    try:
+        return np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        pass
+    try:
+        rows = [np.asarray(v, dtype=float).reshape(-1) for v in values]
+    except (TypeError, ValueError):
+        raise InvalidNetworkError(
+            f"params[{name!r}] must be one list of numbers or one per link", param=name
+        ) from None
+    return _padded(rows)
+
+
+def _check_finite(name: str, arr: NDArray[np.float64]) -> None:
+    """Finite numbers; NaN is "not given" (in a list: padding after its last number)."""
+    bad = np.isinf(arr)
+    if arr.ndim == 2:  # padding only at the end of a row: no number after a NaN
+        bad |= ~np.isnan(arr) & (np.cumsum(np.isnan(arr), axis=1) > 0)
+    rows = np.flatnonzero(bad if arr.ndim == 1 else bad.any(axis=1))
+    if rows.size:
+        j = int(rows[0])
+        raise InvalidNetworkError(
+            f"params[{name!r}][{j}] = {np.asarray(arr[j]).tolist()}: must be finite "
+            + (
+                "(NaN only as padding after the last number)"
+                if arr.ndim == 2
+                else "(NaN: the default)"
+            ),
+            param=name,
+        )
