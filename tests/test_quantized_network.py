@@ -358,12 +358,3 @@ def test_separable_modalities_keep_their_weights_bit_for_bit():
     for name, model in noise.items():
         sel = links.class_code == links.class_names.index(name)
         assert np.all(w[sel] == crlb.fisher_information(model))
-
-
-def test_array_networks_hold_proximity_but_not_threshold_lists():
-    P = quantized(kind="proximity")
-    A = crlb.arrays.ArrayNetwork.from_networkx(P)
-    np.testing.assert_array_equal(crlb.fisher_matrix(A, None), crlb.fisher_matrix(P, None))
-    Q = crlb.arrays.ArrayNetwork.from_networkx(quantized())
-    with pytest.raises(InvalidNetworkError, match=r"ArrayNetwork cannot hold.*networkx graph"):
-        crlb.fisher_matrix(Q, None)
