@@ -182,18 +182,71 @@ def links_joint_fisher(
             add_diagonal_blocks(out[: d * P, : d * P], links.prior, out=out[: d * P, : d * P])
         np.add.at(out, (rows, cols), vals)
         return out, layout
-    if links.prior is not None:  # on the diagonal blocks, inside F's pattern: a CSR sum
-        pr, pc, pv = _prior_entries(links.prior, P)
-        F = sp.csr_array(F + sp.csr_array((pv, (pr, pc)), shape=F.shape))
+    if links.prior is not None:  # on the diagonal blocks, inside F's pattern
+        F = _add_prior(F, links.prior)
     if not has.any():
         return F, layout
-    # the clock columns come after every position column: stack the blocks (no re-sort of F)
-    n = d * P
-    M = sp.csr_array((vals, (rows, cols)), shape=(layout.size, layout.size))  # duplicates summed
-    top = sp.hstack([F, sp.csr_array(M[:n][:, n:])], format="csr")
-    J = sp.csr_array(sp.vstack([top, sp.csr_array(M[n:])], format="csr"))
-    J.sort_indices()
-    return J, layout
+    return _append_clock_entries(F, rows, cols, vals, layout.size), layout
+
+
+def _csr_slots(F: sp.csr_array, rows, cols) -> NDArray[np.intp] | None:
+    """Positions in ``F.data`` of the entries ``(rows, cols)``; None if one is not in F's pattern.
+
+    A binary search per entry over the row-major keys of ``F`` (sorted indices).
+    """
+    n = F.shape[1]
+    counts = np.diff(F.indptr)
+    keys = np.repeat(np.arange(F.shape[0], dtype=np.int64), counts) * n + F.indices
+    want = np.asarray(rows, dtype=np.int64) * n + np.asarray(cols, dtype=np.int64)
+    slot = np.searchsorted(keys, want)
+    found = slot < keys.size
+    found[found] = keys[slot[found]] == want[found]
+    return slot if found.all() else None
+
+
+def _add_prior(F: sp.csr_array, prior: NDArray[np.float64]) -> sp.csr_array:
+    """``F`` plus each position parameter's ``d x d`` prior information on its diagonal block.
+
+    In place where the blocks are in F's pattern (:func:`crlb.fisher.assemble`
+    keeps every diagonal block), else a sparse sum.
+    """
+    if not F.has_sorted_indices:
+        F.sort_indices()
+    r, c, v = _prior_entries(prior, prior.shape[0])
+    slot = _csr_slots(F, r, c)
+    if slot is None:
+        return sp.csr_array(F + sp.csr_array((v, (r, c)), shape=F.shape))
+    F.data[slot] += v  # one entry per (p, q, node): no repeats
+    return F
+
+
+def _append_clock_entries(F: sp.csr_array, rows, cols, vals, size: int) -> sp.csr_array:
+    """The joint CSR: ``F`` (positions) with the clocks' rows and columns after it.
+
+    Every clock entry lies in a column ``>= n`` (the clocks) of a position
+    row, or in a clock row, so each merged row is F's row followed by the
+    row's clock entries in column order: the CSR is written in place, with
+    no sort or sparse sum over the whole matrix.
+    """
+    n = F.shape[0]
+    key = np.asarray(rows, dtype=np.int64) * size + cols
+    uniq, inverse = np.unique(key, return_inverse=True)  # sorted by (row, col); repeats summed
+    er, ec = uniq // size, uniq % size
+    ev = np.bincount(inverse.ravel(), vals, uniq.size)
+    extra = np.bincount(er, minlength=size)
+    fcount = np.zeros(size, dtype=np.int64)
+    fcount[:n] = np.diff(F.indptr)
+    indptr = np.concatenate([[0], np.cumsum(fcount + extra)])
+    indices = np.empty(indptr[-1], dtype=np.int64)
+    data = np.empty(indptr[-1])
+    # F's entry i of row r moves by the clock entries of the rows before r
+    shift = np.repeat(indptr[:n] - F.indptr[:n], fcount[:n])
+    dest = np.arange(F.indptr[-1]) + shift
+    indices[dest], data[dest] = F.indices, F.data
+    first = np.concatenate([[0], np.cumsum(extra)[:-1]])  # first clock entry of each row
+    edest = indptr[er] + fcount[er] + (np.arange(uniq.size) - first[er])
+    indices[edest], data[edest] = ec, ev
+    return sp.csr_array((data, indices, indptr), shape=(size, size))
 
 
 def clock_owners(links: Links, modalities=None) -> NDArray[np.bool_]:
