@@ -4,22 +4,29 @@ Run ``python benchmarks/bench_nuisance.py`` (``--quick`` for a small run). For
 random geometric networks of average degree about 10 (N agents, N/20
 anchors, as ``bench_core.py``), every agent-anchor link becomes a pseudorange
 (the agents are not synchronized: TOA with an unknown transmit time, one clock
-per agent that hears an anchor) and 5% of the anchors are known to only a
-tenth of the radius (``pos_sigma``). The script prints, for N = 1e3 .. 1e5:
+per agent that hears an anchor: about 40% of them) and 5% of the anchors are
+known to only a tenth of the radius (``pos_sigma``). One run prints, for
+N = 1e3 .. 1e5:
 
-* ``network_bounds`` with the nuisance parameters (assembly of the joint F
-  and the selected inversion of its (d + 1)-blocks) against the same network
-  without them (ranges, exact anchors): the cost ratio and the share of
-  agents that carry a clock;
+* end to end, the deployment (with its nuisance attributes) and
+  ``network_bounds``, with the nuisance parameters and without them (the same
+  deployment, ranges, exact anchors), and the ratio; once with the network
+  as a :class:`crlb.ArrayNetwork` (the fast input), once as a networkx graph;
+* the stages of the array route with nuisance: deployment, links
+  (validation), assembly of the joint F, selected inversion of its
+  (d + 1)-blocks;
 * the selected inversion alone of the same joint F with each clock inside
-  its agent's block (crlb's layout) and as its own block (``[clock, -1]``):
-  the layout choice;
+  its agent's block (crlb's layout) and as its own block (``[clock, -1]``);
 * where it fits (N <= 2000), the dense route: the EFIM as a dense Schur
   complement (:func:`crlb.nuisance.efim`) and ``numpy.linalg.inv``, with the
-  largest relative difference of the bounds.
+  largest relative difference of the bounds; and at every N, the largest
+  relative difference between the array and the graph routes.
+
+Times are CPU seconds (``time.process_time``, one BLAS and one numba thread
+unless the environment says otherwise), the best of two runs up to N = 1e4.
 
 Target (issue 12): exact per-agent bounds with clocks and uncertain anchors
-for N = 1e5 in under 10 s.
+for N = 1e5 in under 10 s end to end (the line ``target`` at the end).
 
 ``--clock-cost``: instead, what estimating a receiver clock costs the vehicles
 of the paper's Section VI scenario (``crlb.vehicular.Scenario()`` defaults,
@@ -30,41 +37,70 @@ step), against the same links with known clocks (:func:`crlb.mobile_bounds`).
 
 from __future__ import annotations
 
-import argparse
 import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # CPU time of one core, before numpy loads
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import argparse
 import resource
 import time
 
 import numpy as np
 
-from crlb import Gaussian, network_bounds, random_network
+from crlb import Gaussian, array_network, network_bounds, random_network
 from crlb.linalg import inverse_diagonal_blocks
 from crlb.network import extract_links
 from crlb.nuisance import efim, links_joint_fisher
 
 
+def _setup(n: int, rng: int):
+    radius = float(np.sqrt(10.0 / (np.pi * n)))
+    n_anchors = max(n // 20, 3)
+    gen = np.random.default_rng(rng)
+    uncertain = gen.choice(np.arange(n, n + n_anchors), max(1, n_anchors // 20), replace=False)
+    return radius, n_anchors, uncertain
+
+
 def network(n: int, rng: int = 1, *, nuisance: bool = True):
     """N agents, N/20 anchors, radius for an average degree ~10; pseudoranges, 5% uncertain."""
-    radius = float(np.sqrt(10.0 / (np.pi * n)))
-    G = random_network(n, max(n // 20, 3), radius=radius, size=1.0, rng=rng)
+    radius, n_anchors, uncertain = _setup(n, rng)
+    G = random_network(n, n_anchors, radius=radius, size=1.0, rng=rng)
     if not nuisance:
         return G
-    anchors = range(n, G.number_of_nodes())
-    for a in anchors:
+    for a in range(n, G.number_of_nodes()):
         for k in G[a]:
             G.edges[a, k]["modality"] = "pseudorange"
-    gen = np.random.default_rng(rng)
-    for a in gen.choice(np.array(anchors), max(1, len(anchors) // 20), replace=False):
+    for a in uncertain:
         G.nodes[int(a)]["pos_sigma"] = 0.1 * radius
     return G
 
 
+def arrays(n: int, rng: int = 1, *, nuisance: bool = True):
+    """The same deployment as :func:`network`, as a :class:`crlb.ArrayNetwork`."""
+    radius, n_anchors, uncertain = _setup(n, rng)
+    net = random_network(n, n_anchors, radius=radius, size=1.0, rng=rng, as_arrays=True)
+    if not nuisance:
+        return net
+    to_anchor = net.anchor[net.edges].any(axis=1)
+    pos_sigma = np.full(net.n_nodes, np.nan)
+    pos_sigma[uncertain] = 0.1 * radius
+    return array_network(
+        net.pos,
+        net.edges,
+        anchor=net.anchor,
+        modality=np.where(to_anchor, "pseudorange", "range").tolist(),
+        pos_sigma=pos_sigma,
+    )
+
+
 def timed(fn, *args, repeat: int = 1, **kwargs):
+    """Best CPU time [s] over ``repeat`` runs, and the last result."""
     best, out = np.inf, None
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = time.process_time()
         out = fn(*args, **kwargs)
-        best = min(best, time.perf_counter() - t)
+        best = min(best, time.process_time() - t)
     return best, out
 
 
@@ -72,9 +108,9 @@ def peak_rss_gb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024**2
 
 
-def layouts(G, noise):
+def layouts(net, noise):
     """The joint F and its blocks two ways: clocks inside their agents' blocks, or apart."""
-    links = extract_links(G, nuisance=True)
+    links = extract_links(net, nuisance=True)
     F, layout = links_joint_fisher(links, noise, sparse=True)
     inside = layout.blocks()
     pos = inside[:, : layout.dim]
@@ -91,13 +127,33 @@ def dense_route(G, noise):
     network has a few non-localizable agents, so ``J`` is singular); the
     bounds compared are those of the pseudo-inverse, exact for the others.
     """
-    t = time.perf_counter()
+    t = time.process_time()
     J = efim(G, noise)
     np.linalg.inv(J + 1e-9 * np.eye(len(J)))
-    seconds = time.perf_counter() - t
+    seconds = time.process_time() - t
     n = J.shape[0] // 2
     inv = np.linalg.pinv(J, hermitian=True)
     return seconds, np.sqrt(np.diag(inv)[:n] + np.diag(inv)[n:])
+
+
+def end_to_end(build, n: int, noise, repeat: int):
+    """CPU seconds of building the network and of its bounds, and the bounds."""
+    t_build, net = timed(build, n, repeat=repeat)
+    t_bounds, b = timed(network_bounds, net, noise, sparse=True, allow_singular=True,
+                        repeat=repeat)  # fmt: skip
+    return t_build, t_bounds, b, net
+
+
+def stages(net, noise, repeat: int) -> str:
+    """CPU seconds of the array route's stages: links, joint assembly, selected inversion."""
+    t_links, links = timed(extract_links, net, nuisance=True, repeat=repeat)
+    t_asm, (F, layout) = timed(links_joint_fisher, links, noise, sparse=True, repeat=repeat)
+    t_inv, _ = timed(inverse_diagonal_blocks, F, layout.blocks(), repeat=repeat)
+    return f"links {t_links:.3f}, joint F {t_asm:.3f}, selected inversion {t_inv:.3f}"
+
+
+def _rel(a, b, ok) -> float:
+    return float(np.max(np.abs(a[ok] - b[ok]) / b[ok], initial=0.0))
 
 
 def clock_cost(n_steps: int = 100) -> None:
@@ -146,36 +202,53 @@ def main(argv=None) -> None:
         return
     sizes = [1000, 4000] if args.quick else [1000, 2000, 10_000, 100_000]
     noise = Gaussian(1.0)
-    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    threads = os.environ["OPENBLAS_NUM_THREADS"], os.environ["NUMBA_NUM_THREADS"]
+    print(f"load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores; "
+          f"CPU seconds, BLAS/numba threads {threads[0]}/{threads[1]}")  # fmt: skip
     network_bounds(network(300), noise, sparse=True, allow_singular=True)  # compile
     print(
-        f"{'N':>8} {'clocks':>7} {'unc.anch':>8} {'nuisance [s]':>13} {'plain [s]':>10} "
-        f"{'ratio':>6} {'selinv in/apart [s]':>20} {'dense Schur [s]':>16} {'peak RSS [GB]':>14}"
+        f"{'N':>7} {'route':>6} {'clocks':>6} {'unc.':>4} | {'nuisance: build':>15} {'bounds':>7} "
+        f"{'total':>7} | {'plain: build':>12} {'bounds':>7} {'total':>7} | {'ratio':>5}"
     )
+    target = {}
     for n in sizes:
-        G, H = network(n), network(n, nuisance=False)
         reps = 2 if n <= 10_000 else 1
-        t_nui, b = timed(network_bounds, G, noise, sparse=True, allow_singular=True, repeat=reps)
-        t_plain, _ = timed(network_bounds, H, noise, sparse=True, allow_singular=True, repeat=reps)
-        F, inside, apart = layouts(G, noise)
+        results = {}
+        for route, build in (("arrays", arrays), ("graph", network)):
+            nb, nt, b, net = end_to_end(build, n, noise, reps)
+            pb, pt, _, _ = end_to_end(lambda n, build=build: build(n, nuisance=False), n, noise,
+                                      reps)  # fmt: skip
+            results[route] = (b, net)
+            target[route] = nb + nt
+            n_clock = int(np.count_nonzero(~np.isnan(b.clock_rmse)))
+            print(
+                f"{n:7d} {route:>6} {n_clock / n:6.1%} {len(b.uncertain_anchors):4d} | "
+                f"{nb:15.3f} {nt:7.3f} {nb + nt:7.3f} | {pb:12.3f} {pt:7.3f} {pb + pt:7.3f} | "
+                f"{(nb + nt) / (pb + pt):5.2f}",
+                flush=True,
+            )
+        (b, net), (bg, G) = results["arrays"], results["graph"]
+        ok = b.localizable
+        notes = [
+            f"arrays vs graph: same localizable {bool((ok == bg.localizable).all())}, "
+            f"max rel. diff of the RMSE {_rel(b.rmse, bg.rmse, ok):.1e}",
+            f"{ok.mean():.1%} localizable",
+            "stages (arrays): " + stages(net, noise, reps),
+        ]
+        F, inside, apart = layouts(net, noise)
         t_in, _ = timed(inverse_diagonal_blocks, F, inside, repeat=reps)
         t_sep, _ = timed(inverse_diagonal_blocks, F, apart, repeat=reps)
-        n_clock = int(np.count_nonzero(~np.isnan(b.clock_rmse)))
-        note = ""
+        notes.append(f"selected inversion, clock in its agent's block {t_in:.3f} / apart "
+                     f"{t_sep:.3f}")  # fmt: skip
         if n <= 2000:
             t_dense, rmse = dense_route(G, noise)
-            ok = b.localizable
-            err = np.max(np.abs(b.rmse[ok] - rmse[ok]) / rmse[ok])
-            dense = f"{t_dense:16.3f}"
-            note = f"  (max rel. diff of the RMSE vs dense: {err:.1e}; {ok.mean():.1%} localizable)"
-        else:
-            dense = f"{'-':>16}"
-            note = f"  ({b.localizable.mean():.1%} localizable)"
-        print(
-            f"{n:8d} {n_clock / n:7.1%} {len(b.uncertain_anchors):8d} {t_nui:13.3f} "
-            f"{t_plain:10.3f} {t_nui / t_plain:6.2f} {t_in:10.3f}/{t_sep:<9.3f} {dense} "
-            f"{peak_rss_gb():14.2f}{note}"
-        )
+            notes.append(f"dense Schur complement + inv {t_dense:.3f} (max rel. diff of the RMSE "
+                         f"vs dense {_rel(b.rmse, rmse, ok):.1e})")  # fmt: skip
+        print("        " + "; ".join(notes), flush=True)
+    n = sizes[-1]
+    print(f"target: N = {n} with clocks and 5% uncertain anchors, end to end: "
+          f"{target['arrays']:.2f} s as arrays, {target['graph']:.2f} s as a graph "
+          f"(issue 12: < 10 s); peak RSS {peak_rss_gb():.2f} GB")  # fmt: skip
 
 
 if __name__ == "__main__":
