@@ -213,15 +213,42 @@ def _checked_links(G: nx.Graph, modalities: Iterable[str], max_agents: int) -> L
         if name not in DEFAULT_MODALITIES:
             raise InvalidParameterError(
                 f"modalities: no symbolic model for {name!r} "
-                f"(known: {', '.join(DEFAULT_MODALITIES)})"
+                f"(known: {', '.join(DEFAULT_MODALITIES)}){_WHY_NOT.get(name, '')}",
+                param="modalities",
             )
     for j, name in enumerate(links.modality_names):
+        if name in _WHY_NOT:
+            e = links.edges[int(np.flatnonzero(links.modality_code == j)[0])]
+            raise InvalidNetworkError(
+                f"edge {e!r}: no symbolic model for the {name} modality{_WHY_NOT[name]}",
+                edge=e,
+                param="modality",
+            )
         if name not in allowed:
             e = links.edges[int(np.flatnonzero(links.modality_code == j)[0])]
             raise InvalidNetworkError(
-                f"edge {e!r}: modality {name!r} is not in modalities={allowed!r}"
+                f"edge {e!r}: modality {name!r} is not in modalities={allowed!r}",
+                edge=e,
+                param="modality",
             )
     return links
+
+
+# The numeric core's modalities that F_G here cannot express, and why.
+_WHY_NOT = {
+    "pseudorange": (
+        ": its clock bias is a parameter besides the positions, which F_G does not hold; "
+        "use the numeric crlb.nuisance.joint_fisher_matrix or crlb.nuisance.efim"
+    ),
+    "qrss": (
+        ": its information depends on the distance through the quantizer, so it is not "
+        "g times a geometry term; use the numeric crlb.fisher_matrix"
+    ),
+    "proximity": (
+        ": its information depends on the distance through the threshold, so it is not "
+        "g times a geometry term; use the numeric crlb.fisher_matrix"
+    ),
+}
 
 
 def _link_differences(
