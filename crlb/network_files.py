@@ -26,7 +26,17 @@ __all__ = ["network_from_data", "read_network", "write_network"]
 
 
 def write_network(G: nx.Graph, path: str | Path) -> None:
-    """Write ``G`` as networkx node-link JSON (positions become lists)."""
+    """Write ``G`` as networkx node-link JSON (positions become lists).
+
+    ``G`` may be a :class:`crlb.ArrayNetwork`: it is written as its
+    :meth:`~crlb.ArrayNetwork.to_networkx` graph (priors and list parameters
+    included), which :func:`read_network` and
+    :meth:`~crlb.ArrayNetwork.from_networkx` read back.
+    """
+    from .arrays import ArrayNetwork  # the array network builds on this module's users
+
+    if isinstance(G, ArrayNetwork):
+        G = G.to_networkx()
     data = nx.node_link_data(G, edges="edges")
     Path(path).write_text(json.dumps(data, indent=1, default=numpy_default))
 

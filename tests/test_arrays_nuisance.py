@@ -165,6 +165,19 @@ def test_round_trip_keeps_priors_and_lists():
     _same_bounds(again, G, crlb.Gaussian(0.1))
 
 
+def test_node_link_file_of_an_array_network_keeps_priors_and_lists(tmp_path):
+    G = _mixed_network(2)
+    u, v = next(iter(G.edges))
+    G.edges[u, v].update(modality="qrss", thresholds=[-45.0, -30.0])
+    A = ArrayNetwork.from_networkx(G)
+    crlb.write_network(A, tmp_path / "net.json")
+    again = ArrayNetwork.from_networkx(crlb.read_network(tmp_path / "net.json"))
+    np.testing.assert_array_equal(again.pos_sigma, A.pos_sigma)
+    np.testing.assert_array_equal(again.prior_sigma, A.prior_sigma)
+    np.testing.assert_array_equal(again.params["thresholds"], A.params["thresholds"])
+    _same_bounds(again, G, crlb.Gaussian(0.1))
+
+
 def test_one_number_for_every_node_of_its_kind():
     pos = [[0.0, 0.0], [10.0, 0.0], [0.0, 10.0], [3.0, 4.0]]
     anchor = np.array([True, True, True, False])
