@@ -92,7 +92,7 @@ def _check_values(name: str, arr, given: NDArray[np.bool_], nodes) -> None:
     asym = np.abs(C - np.swapaxes(C, 1, 2)).max(axis=(1, 2)) > SIGMA_RTOL * scale
     if asym.any():
         _refuse(name, int(idx[np.argmax(asym)]), nodes, arr, "is not symmetric")
-    low = np.linalg.eigvalsh(0.5 * (C + np.swapaxes(C, 1, 2)))[:, 0] if C.size else scale
+    low = np.linalg.eigvalsh(0.5 * C + 0.5 * np.swapaxes(C, 1, 2))[:, 0] if C.size else scale
     neg = low < -SIGMA_RTOL * scale * C.shape[-1]
     if neg.any():
         j = int(np.argmax(neg))
@@ -138,7 +138,8 @@ def prior_information(
         if name == "pos_sigma":
             given = uncertain = uncertain_anchors(arr, n)
         if arr.ndim == 1:
-            covs[given] = np.eye(dim) * (arr[given] * arr[given])[:, None, None]
+            with np.errstate(over="ignore", invalid="ignore"):  # beyond 1.8e308: see _inverse
+                covs[given] = np.eye(dim) * (arr[given] * arr[given])[:, None, None]
         else:
             covs[given] = arr[given]
         has |= given
@@ -162,6 +163,12 @@ def prior_information(
 
 def _inverse(C, which, anchor, pos_sigma, prior_sigma, nodes) -> NDArray[np.float64]:
     """``C^{-1}`` per node by its Cholesky factor (as the graph route), or an error naming it."""
+    huge = ~np.isfinite(C).all(axis=(1, 2))
+    if huge.any():
+        i = int(which[np.argmax(huge)])
+        name = "pos_sigma" if anchor[i] else "prior_sigma"
+        why = "its variance exceeds the float range (1.8e308 m^2): express lengths in a larger unit"
+        _refuse(name, i, nodes, pos_sigma if anchor[i] else prior_sigma, why)
     ok = np.linalg.eigvalsh(C)[:, 0] > 0 if C.size else np.ones(0, dtype=bool)
     info = np.zeros_like(C)
     if ok.any():
@@ -174,9 +181,9 @@ def _inverse(C, which, anchor, pos_sigma, prior_sigma, nodes) -> NDArray[np.floa
                     Li[r] = np.linalg.inv(np.linalg.cholesky(C[i]))
                 except np.linalg.LinAlgError:
                     Li[r] = np.nan
-        info[ok] = np.swapaxes(Li, 1, 2) @ Li
-    with np.errstate(invalid="ignore"):
-        ok &= np.isfinite(info).all(axis=(1, 2))
+        with np.errstate(over="ignore", invalid="ignore"):  # refused below: not finite
+            info[ok] = np.swapaxes(Li, 1, 2) @ Li
+    ok &= np.isfinite(info).all(axis=(1, 2))
     if not ok.all():
         j = int(np.flatnonzero(~ok)[0])
         i = int(which[j])

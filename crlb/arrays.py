@@ -97,7 +97,7 @@ class ArrayNetwork:
         Whether a pair may be linked more than once.
     pos_sigma, prior_sigma : ndarray or None
         Node priors, shape ``(n,)`` (standard deviations [m]) or ``(n, d, d)``
-        (covariances [m^2]), NaN where not given (:mod:`crlb.array_priors`):
+        (covariances [m^2]), NaN where not given:
         ``pos_sigma`` of the uncertain anchors, ``prior_sigma`` of the agents
         with a prior; None when no node has one. Read with ``nuisance=True``
         (:func:`crlb.network_bounds` does), as the graph's node attributes.

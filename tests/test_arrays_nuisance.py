@@ -275,6 +275,27 @@ def test_a_singular_anchor_covariance_is_refused_when_read():
     extract_links(net)  # without nuisance the anchor is exact, as for a graph
 
 
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(pos_sigma=[1e200, 0.0, np.nan]), r"pos_sigma\[0\].*exceeds the float range"),
+        (dict(prior_sigma=[np.nan, np.nan, 1e200]), r"prior_sigma\[2\].*exceeds the float"),
+        (dict(pos_sigma=[1e-160, 0.0, np.nan]), r"pos_sigma\[0\].*too small to invert"),
+        (dict(prior_sigma=[np.nan, np.nan, 1e-200]), r"prior_sigma\[2\].*too small to invert"),
+    ],
+)
+def test_extreme_deviations_are_refused_without_warnings(kwargs, match):
+    with pytest.raises(InvalidNetworkError, match=match):
+        crlb.network_bounds(_net(**kwargs), crlb.Gaussian(1.0))
+
+
+def test_a_covariance_at_the_float_limit_is_an_anchor_almost_unknown():
+    # 1e308 m^2 is a float: the anchor is then nearly a free agent, so u slides along its link
+    net = _net(pos_sigma=_first([[1e308, 0.0], [0.0, 1e308]]))
+    b = crlb.network_bounds(net, crlb.Gaussian(1.0), allow_singular=True)
+    assert not b.localizable[0] and b.uncertain_anchors == ("a",)
+
+
 def test_bad_quantizer_values_name_the_edge_and_the_row():
     base = dict(modality="qrss", params={"thresholds": [[-40.0, -30.0], [-30.0, -30.0]]})
     with pytest.raises(InvalidNetworkError, match=r"level that can never occur.*edges\[1\], "
