@@ -43,6 +43,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # CPU time of one core, befo
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import argparse
+import gc
 import resource
 import time
 
@@ -215,9 +216,12 @@ def main(argv=None) -> None:
         reps = 2 if n <= 10_000 else 1
         results = {}
         for route, build in (("arrays", arrays), ("graph", network)):
-            nb, nt, b, net = end_to_end(build, n, noise, reps)
+            # without nuisance first, and not kept: both builds see the same live heap (the
+            # garbage collector's passes grow with it: a graph kept alive slows the next build)
             pb, pt, _, _ = end_to_end(lambda n, build=build: build(n, nuisance=False), n, noise,
                                       reps)  # fmt: skip
+            gc.collect()
+            nb, nt, b, net = end_to_end(build, n, noise, reps)
             results[route] = (b, net)
             target[route] = nb + nt
             n_clock = int(np.count_nonzero(~np.isnan(b.clock_rmse)))
