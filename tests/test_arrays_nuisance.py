@@ -329,3 +329,24 @@ def test_an_uncertain_3d_anchor_with_2d_agents_is_refused():
                pos_sigma=[1.0, 0.0, np.nan])  # fmt: skip
     with pytest.raises(InvalidNetworkError, match=r"pos_sigma\[0\].*'a'.*3-D anchor"):
         crlb.network_bounds(net, crlb.Gaussian(1.0))
+
+
+def test_mobile_bounds_read_the_priors_of_array_steps_as_of_graphs():
+    steps = []
+    for t in range(3):
+        G = crlb.random_network(6, 3, radius=0.5, size=1.0, rng=t)
+        if t == 0:
+            G.nodes[0]["prior_sigma"] = 0.05  # a first fix
+        steps.append(G)
+    arrays = [ArrayNetwork.from_networkx(G) for G in steps]
+    a = crlb.mobile_bounds(arrays, crlb.Gaussian(0.1), sigma_displacement=0.02)
+    g = crlb.mobile_bounds(steps, crlb.Gaussian(0.1), sigma_displacement=0.02)
+    _close(a.full_rmse, g.full_rmse)
+    _close(a.causal_rmse, g.causal_rmse)
+    plain = [ArrayNetwork.from_networkx(crlb.random_network(6, 3, radius=0.5, size=1.0, rng=t))
+             for t in range(3)]  # fmt: skip
+    b = crlb.mobile_bounds(plain, crlb.Gaussian(0.1), sigma_displacement=0.02)
+    assert np.all(a.full_rmse <= b.full_rmse) and np.any(a.full_rmse < b.full_rmse)  # it is read
+    uncertain = ArrayNetwork.from_networkx(_mixed_network(0, matrix_prior=False))
+    with pytest.raises(InvalidNetworkError, match="uncertain anchors"):
+        crlb.mobile_bounds([uncertain] * 2, crlb.Gaussian(0.1), sigma_displacement=0.02)
