@@ -201,7 +201,7 @@ def _inverse(C, which, anchor, pos_sigma, prior_sigma, nodes) -> NDArray[np.floa
     return 0.5 * (info + np.swapaxes(info, 1, 2))
 
 
-def graph_sigmas(values: list, anchor: NDArray[np.bool_], dim: int):
+def graph_sigmas(values: list, dim: int):
     """``pos_sigma`` / ``prior_sigma`` node attributes (None: absent) as one array.
 
     Floats only: shape ``(n,)``; any covariance: ``(n, d, d)`` with each
@@ -214,7 +214,9 @@ def graph_sigmas(values: list, anchor: NDArray[np.bool_], dim: int):
     out = np.full((len(values), dim, dim), np.nan)
     for i, v in enumerate(values):
         if v is not None:
-            out[i] = np.eye(dim) * float(v) ** 2 if np.ndim(v) == 0 else np.asarray(v, float)
+            out[i] = (
+                np.eye(dim) * (float(v) * float(v)) if np.ndim(v) == 0 else np.asarray(v, float)
+            )
     return out
 
 

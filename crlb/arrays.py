@@ -326,7 +326,7 @@ class ArrayNetwork:
         agent_dims = {len(p) for p, a in zip(pos, anchor) if not a}
         dim = next(iter(agent_dims))
         sigmas = {
-            name: graph_sigmas([G.nodes[n].get(name) for n in nodes], anchor, dim)
+            name: graph_sigmas([G.nodes[n].get(name) for n in nodes], dim)
             for name in ("pos_sigma", "prior_sigma")
         }
         torus = G.graph.get("torus")
