@@ -51,9 +51,10 @@ from crlb.sweep import task as sweep_task
 from ._budget import EvaluationBudget, check_law, deployment_cost, evaluation_cost, exact_limit
 from ._curves import DesignCurve, _Rows
 from ._feasibility import ExactSearch, bracket, feasibility
+from ._lawroute import LawRoute, sparse_geometry
 from ._problem import DesignProblem, parse_statistic
 from ._result import DesignResult
-from ._search import search_many
+from ._search import search_many, smallest_below
 from ._statistics import _check_replicates
 
 __all__ = ["design", "design_task", "exact_curve", "law_curve"]
@@ -155,17 +156,18 @@ design_task.sweep_parameters = (  # type: ignore[attr-defined]
 
 
 class _Law:
-    """A scaling law on base agent deployments: per-agent MSE at any M from one factorization.
+    """A scaling law on base agent deployments: per-agent MSE at any M, exact and cheap.
 
-    ``paper=True``: Theorem 2, ``F_G + (rho M / 2) I``; agent k's MSE is
-    ``sum_i (V_{k,i}^2 + V_{N+k,i}^2) / (lambda_i + rho M / 2)`` for
-    ``F_G = V diag(lambda) V^T``. Default: the law that holds in the field
-    (:func:`crlb.scaling.bounded_anchor_law`), ``F_G + M D`` with ``D`` the
-    agents' own expected information per anchor
+    ``paper=True``: Theorem 2, ``F_G + (rho M / 2) I``. Default: the law that
+    holds in the field (:func:`crlb.scaling.bounded_anchor_law`), ``F_G + M D``
+    with ``D`` the agents' own expected information per anchor
     (:func:`crlb.scaling.anchor_coverage`: fewer anchors, from fewer
     directions, near the boundary), each agent's MSE raised by its
     second-order Jensen term (:meth:`correction`): the exact bound is random
     with the anchors, and its mean is above the bound of the mean information.
+    Each base deployment's blocks of ``(F_G + M D)^{-1}`` come from a
+    :class:`~crlb.design._lawroute.LawRoute` (the pencil for small N, selected
+    inversion of the sparse ``F_G + M D`` for large N); every M is computed once.
     """
 
     def __init__(
@@ -177,32 +179,31 @@ class _Law:
         *,
         paper: bool = False,
     ) -> None:
-        from crlb.scaling import Field, anchor_coverage, jensen_terms, law_spectrum
+        from crlb.scaling import Field, anchor_coverage, jensen_terms
         from crlb.sweep import unit_seed
 
         n_base = 1 if problem.agent_positions else n_base
-        check_law(problem, n_base, _budget(budget))  # before any dense matrix is allocated
+        check_law(problem, n_base, _budget(budget))  # before any matrix is allocated
         self.rho, self.rho_how = problem.rho_value()
         self.paper = paper
         params = {**_task_points(problem), "n_anchors": 0}
-        N = problem.n_agents
         field = Field.torus(problem.size) if problem.torus else Field.square(problem.size)
-        self.F, self.lam, self.W, self.spectra, self.jensen = [], [], [], [], []
+        self.F, self.routes, self.jensen = [], [], []
+        self.cache: dict[int, NDArray[np.float64]] = {}
         for r in range(n_base):
             # the agents of Monte Carlo replicate r (common random numbers)
             rng = np.random.default_rng(unit_seed(params, r, seed=seed, common_random_numbers=True))
             agents = _draw_agents(params, rng)
-            F = _base_geometry(params, agents, np.zeros((0, 2)))
+            F = _sparse_base_geometry(params, agents)
             self.F.append(F)
             if paper:
-                lam, V = np.linalg.eigh(F)
-                self.lam.append(np.maximum(lam, 0.0))  # round-off below 0 on the null space
-                self.W.append(V[:N] ** 2 + V[N:] ** 2)
+                self.routes.append(LawRoute(F, 0.5 * self.rho))
                 continue
             D = anchor_coverage(agents, problem.radius, field)
-            self.spectra.append(law_spectrum(F, D))
+            self.routes.append(LawRoute(F, D))
             q, tr_inv = jensen_terms(agents, problem.radius, field)
-            d = np.diag(F)
+            d = F.diagonal()
+            N = agents.shape[0]
             # J_k, tr Phi_k, tr F_G,kk (agent k's own information before the anchors)
             self.jensen.append((q / tr_inv, np.trace(D, axis1=1, axis2=2), d[:N] + d[N:]))
         self.n_base = n_base
@@ -225,24 +226,37 @@ class _Law:
         return np.stack(out)
 
     def mse(self, m: int) -> NDArray[np.float64]:
-        """(n_base, N) per-agent MSE at g = 1 with m new anchors."""
+        """(n_base, N) per-agent MSE at g = 1 with m new anchors (computed once per m)."""
+        m = int(m)
+        if m not in self.cache:
+            self.cache[m] = self._mse(m)
+        return self.cache[m]
+
+    def _mse(self, m: int) -> NDArray[np.float64]:
         if m == 0:  # no new anchors: the exact bound of the base network
-            return np.stack(
-                [
-                    np.trace(position_bounds(F, allow_singular=True).covariance, axis1=1, axis2=2)
-                    for F in self.F
-                ]
-            )
-        if self.paper:
-            c = 0.5 * self.rho * m
-            return np.stack([W @ (1.0 / (lam + c)) for W, lam in zip(self.W, self.lam)])
-        law = np.stack([s.agent_mse([m])[0] for s in self.spectra])
-        return law * (1.0 + self.correction(m))
+            return np.stack([_base_bound(F) for F in self.F])
+        law = np.stack([route.mse(m) for route in self.routes])
+        return law if self.paper else law * (1.0 + self.correction(m))
 
     def trace(self, m: ArrayLike) -> NDArray[np.float64]:
         """(n_base, len(m)) the law's trace at g = 1 (valid for m > 0)."""
         ms = np.atleast_1d(np.asarray(m, dtype=int))
         return np.stack([self.mse(int(k)).sum(axis=1) for k in ms], axis=1)
+
+
+def _sparse_base_geometry(params: dict, agents: NDArray[np.float64]):
+    """Sparse F_G of the agents and the existing anchors (:func:`sparse_geometry`)."""
+    torus = params["size"] if params["torus"] else None
+    return sparse_geometry(agents, _existing(params), params["radius"], torus)
+
+
+def _base_bound(F) -> NDArray[np.float64]:
+    """Per-agent ``tr [F^{-1}]_kk`` of a sparse F_G, inf where not identifiable."""
+    from crlb.linalg import inverse_diagonal_blocks
+
+    N = F.shape[0] // 2
+    cov, ok = inverse_diagonal_blocks(F, np.stack([np.arange(N), np.arange(N) + N], axis=1))
+    return np.where(ok, cov[:, 0, 0] + cov[:, 1, 1], np.inf)
 
 
 class _Exact:
@@ -525,15 +539,10 @@ def design(
 
     law = _Law(p, n_base, seed, budget)
     law_rows = _Rows(p, law.mse)
-    starts = [max(lo_m, 1)] * len(targets)
-    law_ans = search_many(
-        [_meets(law_rows, tg, "value") for tg in targets], starts, lo_m, p.max_anchors
-    )
+    law_ans = _law_answers(law_rows, targets, lo_m, p.max_anchors)
     paper = _Law(p, n_base, seed, budget, paper=True)  # Theorem 2, for comparison
     paper_rows = _Rows(p, paper.mse)
-    paper_ans = search_many(
-        [_meets(paper_rows, tg, "value") for tg in targets], starts, lo_m, p.max_anchors
-    )
+    paper_ans = _law_answers(paper_rows, targets, lo_m, p.max_anchors)
     notes = tuple(_law_note(p, law, m) for m in law_ans)
     none = (None,) * len(gs)
     exact_rows, (ex_ans, ex_point, ex_lower) = None, (none, none, none)
@@ -640,6 +649,13 @@ def _run_exact(method: str) -> bool:
     if method not in ("both", "law"):
         raise InvalidParameterError(f"method must be 'both' or 'law', got {method!r}")
     return method == "both"
+
+
+def _law_answers(rows: _Rows, targets, lo: int, hi: int) -> list[int | None]:
+    """Per target, the smallest M in ``[lo, hi]`` whose law statistic meets it: the law's
+    statistic falls with M like a power, so :func:`smallest_below` needs a handful of M."""
+    start = max(lo, 1)
+    return [smallest_below(lambda m: rows(m)["value"], tg, lo, hi, start) for tg in targets]
 
 
 def _meets(rows: _Rows, target: float, level: str) -> Callable[[int], bool]:

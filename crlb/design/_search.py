@@ -9,10 +9,11 @@ evaluations can be one parallel Monte Carlo sweep.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
-__all__ = ["search_many", "smallest_meeting"]
+__all__ = ["search_many", "smallest_below", "smallest_meeting"]
 
 
 def _search(lo: int, hi: int, start: int):
@@ -131,3 +132,93 @@ def smallest_meeting(pred: Callable[[int], bool], lo: int, hi: int, start: int) 
     8
     """
     return search_many([pred], [start], lo, hi)[0]
+
+
+def smallest_below(
+    value: Callable[[int], float], target: float, lo: int, hi: int, start: int
+) -> int | None:
+    r"""Smallest integer M in [lo, hi] with ``value(M) <= target``, for a non-increasing value.
+
+    The same answer as :func:`smallest_meeting` on the predicate ``value(M) <=
+    target`` (both return the M where it changes), in fewer evaluations when
+    ``value`` is smooth: the next M is where the line through the two points
+    of the bracket, in ``log M``-``log value``, meets the target (a scaling
+    law falls like a power of M), beyond the bracket the law ``value ~
+    M^{-1/2}`` of an RMSE; a bisection in ``log M`` whenever the bracket has
+    not halved in two steps, so never more than about twice bisection's
+    ``O(log)`` evaluations. Where ``value`` is infinite or not positive it
+    gallops (doubling) or bisects.
+
+    Parameters
+    ----------
+    value : callable
+        Non-increasing function of the integer M (may be ``inf``).
+    target : float
+        Level to meet (> 0).
+    lo, hi : int
+        The range of M searched.
+    start : int
+        A first guess.
+
+    Returns
+    -------
+    int or None
+        None if ``value(hi) > target``.
+
+    Examples
+    --------
+    >>> calls = []
+    >>> def rmse(m):
+    ...     calls.append(m)
+    ...     return 30.0 / m**0.5
+    >>> smallest_below(rmse, 1.0, 1, 10**6, 1), len(calls)   # 900 in 3 evaluations
+    (900, 3)
+    >>> smallest_meeting(lambda m: rmse(m) <= 1.0, 1, 10**6, 1)   # bisection: the same M
+    900
+    """
+    bad, good = lo - 1, hi + 1  # value(bad) > target (or bad < lo), value(good) <= target
+    vbad = vgood = math.nan
+    m = min(max(int(start), lo), hi)
+    widths: list[int] = []
+    while True:
+        v = float(value(m))
+        if v <= target:
+            good, vgood = m, v
+        else:
+            bad, vbad = m, v
+        if good - bad <= 1:
+            return good if good <= hi else None
+        widths.append(good - bad)
+        m = _next_point(bad, vbad, good, vgood, target, lo, hi, widths)
+
+
+def _next_point(bad, vbad, good, vgood, target, lo, hi, widths) -> int:
+    """The next M strictly inside (bad, good), see :func:`smallest_below`."""
+    inside = good <= hi and bad >= lo
+    halving = len(widths) < 3 or widths[-1] <= widths[-3] / 2
+    if inside and not halving:  # safeguard: bisect in log M
+        guess = math.sqrt(max(bad, 0.5) * good)
+    elif good > hi:  # nothing meets yet: extrapolate up from bad
+        guess = _power_guess(bad, vbad, target, 2.0 * bad + 1.0)
+    elif bad < lo:  # everything meets so far: extrapolate down from good
+        guess = _power_guess(good, vgood, target, 0.5 * good)
+    else:
+        guess = _log_secant(bad, vbad, good, vgood, target)
+    g = math.ceil(guess) if math.isfinite(guess) else (bad + good) // 2
+    return int(min(max(g, bad + 1, lo), good - 1, hi))
+
+
+def _power_guess(m, v, target, fallback) -> float:
+    """Where ``v (M / m)^{-1/2}`` meets the target."""
+    if not (m > 0 and 0 < v < math.inf):
+        return fallback
+    return m * (v / target) ** 2
+
+
+def _log_secant(m1, v1, m2, v2, target) -> float:
+    """Where the line through (log m, log v) of the two points meets log target."""
+    if not (m1 > 0 and 0 < v1 < math.inf and 0 < v2 < math.inf and v1 > v2):
+        return math.sqrt(max(m1, 0.5) * m2)
+    x1, x2 = math.log(m1), math.log(m2)
+    y1, y2, yt = math.log(v1), math.log(v2), math.log(target)
+    return math.exp(x1 + (yt - y1) * (x2 - x1) / (y2 - y1))

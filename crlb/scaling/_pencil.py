@@ -157,29 +157,30 @@ class LawSpectrum:
         mm = _counts("m", m).reshape(-1)
         gg = positive("g", g, unit="1/m^2")
         out = np.empty((*self.t.shape[:-1], mm.size, self.n_agents))
-        for j, mj in enumerate(mm):
-            out[..., j, :] = self._mse_one(float(mj)) / gg
+        pos = mm > 0
+        if pos.any():
+            out[..., pos, :] = self._mse_positive(mm[pos]) / gg
+        if not pos.all():
+            out[..., ~pos, :] = (_base_mse(self.base, self.rtol) / gg)[..., None, :]
         return out
 
     def trace(self, m: ArrayLike, g: float = 1.0) -> NDArray[np.float64]:
         """``Tr((g (F_G + m D))^{-1})`` [m^2], shape (..., len(m)); ``inf`` if not identifiable."""
         return self.agent_mse(m, g).sum(axis=-1)
 
-    def _mse_one(self, m: float) -> NDArray[np.float64]:
-        if m == 0:
-            return _base_mse(self.base, self.rtol)
-        den = self.t + (m / self.scale)[..., None] * (1.0 - self.t)  # > 0 for m > 0
-        inv = 1.0 / den
-        V = self.weights  # (..., N, 2N)
-        mse = np.einsum("...ki,...i->...k", V, inv)
+    def _mse_positive(self, m: NDArray[np.float64]) -> NDArray[np.float64]:
+        """(..., K, N) the per-agent sums for K values m > 0: one matrix product per batch."""
+        c = m[:, None] / self.scale[..., None, None]  # (..., K, 1)
+        inv = 1.0 / (self.t[..., None, :] + c * (1.0 - self.t[..., None, :]))  # > 0 for m > 0
+        mse = np.matmul(inv, np.swapaxes(self.weights, -1, -2))  # (..., K, N)
         # the rule of crlb.linalg on A = F_G + m D: A_cc [A^-1]_cc <= 1 / rtol (per agent,
         # with the agent's trace bounding each coordinate's variance)
         N = self.n_agents
-        diag = np.diagonal(self.base, axis1=-2, axis2=-1) + m * np.diagonal(
-            self.increment, axis1=-2, axis2=-1
-        )
+        dF = np.diagonal(self.base, axis1=-2, axis2=-1)[..., None, :]
+        dD = np.diagonal(self.increment, axis1=-2, axis2=-1)[..., None, :]
+        diag = dF + m[:, None] * dD  # (..., K, 2N)
         worst = np.maximum(diag[..., :N], diag[..., N:]) * mse
-        bad = self.blind | ~(worst * self.rtol <= 1.0)
+        bad = self.blind[..., None, :] | ~(worst * self.rtol <= 1.0)
         return np.where(bad, np.inf, mse)
 
 
@@ -252,12 +253,16 @@ def law_spectrum(
     lead, n = F.shape[:-2], F.shape[-1]
     N = n // 2
     Ff, Df = F.reshape(-1, n, n), np.ascontiguousarray(D).reshape(-1, n, n)
+    blocks = _agent_blocks(increment, F.shape)
     t = np.empty((Ff.shape[0], n))
     weights = np.empty((Ff.shape[0], N, n))
     scale = np.empty(Ff.shape[0])
     blind = np.zeros((Ff.shape[0], N), dtype=bool)
     for b in range(Ff.shape[0]):
-        t[b], weights[b], scale[b], blind[b] = _diagonalize(Ff[b], Df[b])
+        if blocks is not None and _well_conditioned(blocks[b]):
+            t[b], weights[b], scale[b] = _diagonalize_scaled(Ff[b], Df[b], blocks[b])
+        else:
+            t[b], weights[b], scale[b], blind[b] = _diagonalize(Ff[b], Df[b])
     return LawSpectrum(
         t=t.reshape((*lead, n)),
         weights=weights.reshape((*lead, N, n)),
@@ -292,6 +297,57 @@ def _diagonalize(F, D):
         t, V, blind = _singular_pencil(S, F, N)
     t = np.clip(t, 0.0, 1.0)
     return t, V[:N] ** 2 + V[N:] ** 2, s, blind
+
+
+#: Per-agent blocks of D whose smallest eigenvalue is at least this fraction of the largest
+#: block eigenvalue take the scaled route (:func:`_diagonalize_scaled`).
+SCALED_MIN_RATIO = 1e-4
+
+
+def _agent_blocks(increment, shape) -> NDArray[np.float64] | None:
+    """``D``'s per-agent 2 x 2 blocks as (B, N, 2, 2) when it was given as blocks, else None."""
+    Dm = np.asarray(increment, dtype=float)
+    N = shape[-1] // 2
+    if not (Dm.ndim >= 3 and Dm.shape[-2:] == (2, 2) and Dm.shape[-3] == N):
+        return None
+    return np.broadcast_to(Dm, (*shape[:-2], N, 2, 2)).reshape(-1, N, 2, 2)
+
+
+def _well_conditioned(blocks: NDArray[np.float64]) -> bool:
+    """Every agent's block positive definite, within SCALED_MIN_RATIO of the largest (N, 2, 2)."""
+    if not np.all(np.isfinite(blocks)) or blocks.shape[0] == 0:
+        return False
+    a, b, c = blocks[:, 0, 0], 0.5 * (blocks[:, 0, 1] + blocks[:, 1, 0]), blocks[:, 1, 1]
+    half = np.hypot(0.5 * (a - c), b)
+    lo, hi = 0.5 * (a + c) - half, 0.5 * (a + c) + half
+    top = float(hi.max())
+    return top > 0 and float(lo.min()) >= SCALED_MIN_RATIO * top
+
+
+def _diagonalize_scaled(F, D, blocks):
+    r"""The pencil for a block-diagonal PD ``D``: one ``eigh`` of ``X = D^{-1/2} F D^{-1/2}``.
+
+    With ``X = Q diag(lambda) Q^T``, ``V = D^{-1/2} Q diag(lambda + s)^{-1/2}`` satisfies
+    ``V^T (F + s D) V = I`` and ``V^T F V = diag(t)``, ``t = lambda / (lambda + s)``: the
+    same generalized eigendecomposition as :func:`_diagonalize` (whose Cholesky factor and
+    three triangular solves this saves), and agent k's weight of pair i is
+    ``q_ki^T D_k^{-1} q_ki / (lambda_i + s)`` with ``q_ki`` the rows (k, N + k) of ``Q``.
+    """
+    n = F.shape[0]
+    N = n // 2
+    trF, trD = float(np.trace(F)), float(np.trace(D))
+    s = trF / trD if trF > 0 and trD > 0 else 1.0
+    sym = 0.5 * (blocks + np.swapaxes(blocks, -1, -2))
+    w, U = np.linalg.eigh(sym)  # (N, 2), (N, 2, 2)
+    T = np.einsum("kac,kc,kbc->kab", U, 1.0 / np.sqrt(w), U)  # D_k^{-1/2}
+    Dinv = np.einsum("kac,kc,kbc->kab", U, 1.0 / w, U)
+    F4 = F.reshape(2, N, 2, N)
+    X = np.einsum("kac,ckdl,ldb->akbl", T, F4, T, optimize=True).reshape(n, n)
+    lam, Q = np.linalg.eigh(0.5 * (X + X.T))
+    lam = np.maximum(lam, 0.0)  # X is PSD: round-off below 0 on F's null space
+    Q4 = Q.reshape(2, N, n)
+    u = np.einsum("aki,kab,bki->ki", Q4, Dinv, Q4, optimize=True)
+    return np.clip(lam / (lam + s), 0.0, 1.0), u / (lam + s), s
 
 
 def _singular_pencil(S, F, N):

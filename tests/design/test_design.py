@@ -152,7 +152,7 @@ def test_law_trace_equals_theorem_2_eigenvalue_sum():
     law = _Law(p, n_base=3, seed=1, paper=True)
     ms = np.array([1, 5, 40, 300])
     rho = rho_square(p.radius, p.size)
-    for b, F in enumerate(law.F):
+    for b, F in enumerate(F.toarray() for F in law.F):  # F_G is kept sparse
         want = anchor_law(F, ms, rho)
         np.testing.assert_allclose(law.trace(ms)[b], want, rtol=1e-12)
         # the per-agent extension sums to the trace
@@ -168,7 +168,7 @@ def test_law_singular_base_each_null_direction_contributes_2_over_rho_m():
     trace still has the form sum 1/(lambda + rho M/2), the zero eigenvalues giving 2/(rho M)."""
     p = small(n_agents=7)
     law = _Law(p, n_base=1, seed=0, paper=True)
-    lam = np.linalg.eigvalsh(law.F[0])
+    lam = np.linalg.eigvalsh(law.F[0].toarray())  # F_G is kept sparse
     assert np.sum(lam < 1e-9 * lam[-1]) >= 3
     M = 17
     c = 0.5 * law.rho * M

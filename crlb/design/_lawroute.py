@@ -1,0 +1,250 @@
+r"""The law on one base deployment: per-agent blocks of ``(F_G + M D)^{-1}`` by the cheaper route.
+
+Both laws of :func:`crlb.design.design` need, for every M the search and the
+curve ask for, the trace of each agent's 2 x 2 block of ``(F_G + M D)^{-1}``
+(``D = blockdiag(Phi_k)`` for the law that holds in the field, ``D = rho/2 I``
+for Theorem 2). Two exact routes give it:
+
+**the pencil** (:func:`crlb.scaling.law_spectrum`, or ``eigh(F_G)`` for
+``D = c I``): one dense eigendecomposition, ``~ 3.5e-10 s (2N)^3``, then every
+M costs ``~ 7e-10 s * 2 N^2``; best when N is small or many M are asked;
+
+**selected inversion** (:func:`crlb.linalg.inverse_diagonal_blocks` on the
+sparse ``F_G + M D``): nothing up front, ``~ 0.6 ms + 200 ns * nnz`` per M
+(``nnz`` of ``F_G``, about ``4 N (1 + degree)``); best for large N.
+
+:class:`LawRoute` starts on the route that the cost model below says is
+cheaper for a short search and moves to the pencil once the selected
+inversions spent would have paid for it (so it never costs more than about
+twice the better of the two, however many M are asked). The costs are a
+formula of the problem's size, not timings, so which route runs never
+depends on the machine; both agree to round-off (about 1e-13 relative), which
+``tests/design/test_lawroute.py`` checks.
+
+``F_G`` is built sparse here (:func:`sparse_geometry`, a k-d tree over the
+agents), never as a dense ``2N x 2N`` array unless the pencil runs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+
+from crlb._lib.torus import min_image
+from crlb.errors import InvalidParameterError
+
+__all__ = ["LawRoute", "law_costs", "sparse_geometry"]
+
+# One core of the development machine (OPENBLAS_NUM_THREADS=1), N = 100-1000, measured by
+# benchmarks/bench_design.py's law rows: law_spectrum 2.8-8.8e-10 s per (2N)^3 (the larger at
+# small N), eigh 1.6-3.5e-10, one pencil evaluation 4.9-22e-10 s per 2 N^2, one selected
+# inversion 0.97-13 ms (120-300 ns per nonzero of F_G).
+PENCIL_SECONDS = 3.5e-10  # per (2N)^3: law_spectrum (Cholesky, two triangular solves, eigh)
+EIGH_SECONDS = 2.0e-10  # per (2N)^3: eigh(F_G), Theorem 2's pencil
+EVAL_SECONDS = 7.0e-10  # per 2 N^2: one M on the pencil
+SPARSE_CALL_SECONDS = 6e-4  # per M by selected inversion ...
+SPARSE_NNZ_SECONDS = 2e-7  # ... plus this per nonzero of F_G
+#: A route starts on the pencil when it costs at most this many selected inversions (a search
+#: over M asks for about 20 per law).
+START_PENCIL_CALLS = 20
+
+
+def law_costs(n_agents: int, nnz: float, *, paper: bool = False) -> tuple[float, float, float]:
+    """``(pencil, per_m_pencil, per_m_sparse)``: estimated seconds of one core.
+
+    Parameters
+    ----------
+    n_agents : int
+        N.
+    nnz : float
+        Nonzeros of ``F_G`` (2N x 2N), actual or expected.
+    paper : bool
+        Theorem 2's pencil (``eigh(F_G)``) instead of :func:`crlb.scaling.law_spectrum`.
+
+    Examples
+    --------
+    >>> pencil, per_m, sparse = law_costs(1000, 20_000)
+    >>> round(pencil, 2), round(1e3 * per_m, 2), round(1e3 * sparse, 1)
+    (2.8, 1.4, 4.6)
+    """
+    n = 2 * n_agents
+    pencil = (EIGH_SECONDS if paper else PENCIL_SECONDS) * n**3
+    return pencil, EVAL_SECONDS * n * n_agents, SPARSE_CALL_SECONDS + SPARSE_NNZ_SECONDS * nnz
+
+
+def sparse_geometry(
+    agents: NDArray[np.float64],
+    anchors: NDArray[np.float64],
+    radius: float,
+    torus: float | None = None,
+) -> sp.csr_array:
+    """``F_G`` of one deployment as a sparse (2N, 2N) CSR array, paper ordering.
+
+    Equal (to round-off in the diagonal sums) to
+    :func:`crlb.scaling.geometry_matrices`: pairs at distance ``<= radius`` are
+    linked, on the torus by the minimum image.
+
+    Parameters
+    ----------
+    agents : ndarray, shape (N, 2)
+        Agent positions [m].
+    anchors : ndarray, shape (M, 2)
+        Anchor positions [m] (M may be 0).
+    radius : float
+        R [m].
+    torus : float, optional
+        Side L [m] of a square torus.
+
+    Raises
+    ------
+    InvalidParameterError
+        Two linked nodes at the same position (the range gradient is undefined).
+
+    Examples
+    --------
+    >>> F = sparse_geometry(np.array([[1.0, 0.0]]), np.array([[0.0, 0.0], [1.0, 2.0]]), 5.0)
+    >>> F.toarray()   # anchors along x and along y
+    array([[1., 0.],
+           [0., 1.]])
+    """
+    from scipy.spatial import cKDTree
+
+    P = np.asarray(agents, dtype=float).reshape(-1, 2)
+    Q = np.asarray(anchors, dtype=float).reshape(-1, 2)
+    N = P.shape[0]
+    R = float(radius)
+    reach = R * (1.0 + 1e-9) if math.isfinite(R) else np.inf  # candidates; exact test below
+    box = None if torus is None else float(torus)
+
+    def wrap(X):
+        if box is None:
+            return X
+        W = X - box * np.floor(X / box)
+        return np.where(W >= box, 0.0, W)  # floor round-off: keep inside [0, L)
+
+    tree = cKDTree(wrap(P), boxsize=box)
+    ij = tree.query_pairs(reach, output_type="ndarray")
+    i, j = ij[:, 0], ij[:, 1]
+    ex, ey, ok = _units(P[i] - P[j], R, box, "agents", i, j)
+    i, j = i[ok], j[ok]
+    if Q.shape[0]:
+        pairs = tree.sparse_distance_matrix(
+            cKDTree(wrap(Q), boxsize=box), reach, output_type="ndarray"
+        )
+        ka, a = pairs["i"].astype(np.intp), pairs["j"].astype(np.intp)
+        ax, ay, oka = _units(P[ka] - Q[a], R, box, "agent and anchor", ka, a)
+        ka, ax, ay = ka[oka], ax[oka], ay[oka]
+    else:
+        ka, ax, ay = (np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0))
+    xx, xy, yy = ex * ex, ex * ey, ey * ey
+    both = np.concatenate([i, j])
+
+    def diag(v, w):
+        return np.bincount(both, np.tile(v, 2), N) + np.bincount(ka, w, N)
+
+    dxx, dxy, dyy = diag(xx, ax * ax), diag(xy, ax * ay), diag(yy, ay * ay)
+    k = np.arange(N)
+    rows = np.concatenate([i, j, i, j + N, i + N, j, i + N, j + N, k, k, k + N, k + N])
+    cols = np.concatenate([j, i, j + N, i, j, i + N, j + N, i + N, k, k + N, k, k + N])
+    vals = np.concatenate([-xx, -xx, -xy, -xy, -xy, -xy, -yy, -yy, dxx, dxy, dxy, dyy])
+    return sp.csr_array((vals, (rows, cols)), shape=(2 * N, 2 * N))
+
+
+def _units(d, R, box, what, i, j):
+    """Unit vectors ``(ex, ey)`` of the differences ``d`` and the mask of those within R."""
+    d = min_image(d, box)
+    r2 = d[:, 0] ** 2 + d[:, 1] ** 2
+    ok = r2 <= R * R
+    same = ok & (r2 == 0)
+    if np.any(same):
+        n = int(np.argmax(same))
+        raise InvalidParameterError(
+            f"{what} ({int(i[n])}, {int(j[n])}) are linked but at the same position, so the "
+            "range gradient is undefined"
+        )
+    inv = 1.0 / np.sqrt(np.where(ok, r2, 1.0))
+    return d[:, 0] * inv, d[:, 1] * inv, ok
+
+
+class LawRoute:
+    """Per-agent MSE at g = 1 of one base deployment, ``tr [(F_G + M D)^{-1}]_kk``, at any M > 0.
+
+    Parameters
+    ----------
+    F : scipy.sparse.csr_array, shape (2N, 2N)
+        ``F_G`` (:func:`sparse_geometry`).
+    increment : ndarray, shape (N, 2, 2), or float
+        ``Phi_k`` of every agent (the field's law), or ``c`` for ``D = c I``
+        (Theorem 2, ``c = rho / 2``).
+
+    Examples
+    --------
+    >>> F = sparse_geometry(np.array([[0.0, 0.0], [1.0, 0.0]]), np.zeros((0, 2)), 2.0)
+    >>> r = LawRoute(F, 0.5)
+    >>> r.mse(2).round(6).tolist()   # x: ([[1, -1], [-1, 1]] + I)^-1 has 2/3; y: 1 / 1
+    [1.666667, 1.666667]
+    >>> r.route   # N = 2: the pencil costs less than a few selected inversions
+    'pencil'
+    """
+
+    def __init__(self, F: sp.csr_array, increment: NDArray[np.float64] | float) -> None:
+        self.F = F
+        self.N = F.shape[0] // 2
+        self.paper = np.ndim(increment) == 0
+        N = self.N
+        if self.paper:
+            self.c = float(increment)
+            self.D = sp.identity(2 * N, format="csr") * self.c
+        else:
+            B = np.asarray(increment, dtype=float)
+            self.blocks = B
+            k = np.arange(N)
+            rows = np.concatenate([k, k, k + N, k + N])
+            cols = np.concatenate([k, k + N, k, k + N])
+            vals = np.concatenate([B[:, 0, 0], B[:, 0, 1], B[:, 1, 0], B[:, 1, 1]])
+            self.D = sp.csr_array((vals, (rows, cols)), shape=(2 * N, 2 * N))
+        self.pencil_cost, self.eval_cost, self.sparse_cost = law_costs(N, F.nnz, paper=self.paper)
+        self.spent = 0.0  # estimated seconds of selected inversions so far
+        self._pencil = None
+        if self.pencil_cost <= START_PENCIL_CALLS * self.sparse_cost:
+            self._build_pencil()
+
+    @property
+    def route(self) -> str:
+        """``"pencil"`` or ``"sparse"``: the route the next M takes (unless it switches)."""
+        return "pencil" if self._pencil is not None else "sparse"
+
+    def mse(self, m: int) -> NDArray[np.float64]:
+        """(N,) each agent's ``tr [(F_G + m D)^{-1}]_kk``, m > 0 (inf: not identifiable)."""
+        if self._pencil is None and self.spent + self.sparse_cost > self.pencil_cost:
+            self._build_pencil()  # the selected inversions so far would have paid for it
+        if self._pencil is not None:
+            return self._pencil(float(m))
+        return self.sparse_mse(m)
+
+    def sparse_mse(self, m: float) -> NDArray[np.float64]:
+        """:meth:`mse` by selected inversion of ``F_G + m D``, whatever the route."""
+        from crlb.linalg import inverse_diagonal_blocks
+
+        self.spent += self.sparse_cost
+        N = self.N
+        idx = np.stack([np.arange(N), np.arange(N) + N], axis=1)
+        cov, ok = inverse_diagonal_blocks(self.F + float(m) * self.D, idx)
+        return np.where(ok, cov[:, 0, 0] + cov[:, 1, 1], np.inf)
+
+    def _build_pencil(self) -> None:
+        N, F = self.N, self.F.toarray()
+        if self.paper:
+            lam, V = np.linalg.eigh(F)
+            lam = np.maximum(lam, 0.0)  # round-off below 0 on the null space
+            W = V[:N] ** 2 + V[N:] ** 2
+            c = self.c
+            self._pencil = lambda m: W @ (1.0 / (lam + c * m))
+        else:
+            from crlb.scaling import law_spectrum
+
+            spectrum = law_spectrum(F, self.blocks)
+            self._pencil = lambda m: spectrum.agent_mse([m])[0]
