@@ -12,9 +12,9 @@ evaluated", with the reason and the largest M tried; the whole search stops
 at the budget's ``total_seconds`` (120 s of one core), answering the
 smallest M evaluated that meets the target and the range the smallest one
 lies in. The scaling
-law costs the same at every M (it needs the eigenvectors of the agents' own
-``F_G`` only), so it searches up to ``max_anchors``; its one-off cost is
-checked by :func:`check_law`.
+law costs the same at every M (one selected inversion of the sparse
+``F_G + M D``, or one product with the eigenvectors of the pencil), so it
+searches up to ``max_anchors``; its cost is checked by :func:`check_law`.
 
 The cost model is a fixed formula of the problem's size, not a timing of
 this machine, so the answer never depends on the machine, the load or the
@@ -33,9 +33,10 @@ core of the development machine: 26-57 ns per pair, 0.18-0.26 ns per
 N = 10, M = 10^6, below the model's 160 MB. An evaluated M costs
 ``replicates * t(M)`` seconds of one core (shared among the workers) and
 ``b(M)`` bytes per worker; the whole exact search, the sum over the M it
-evaluates. The law's ``n_base`` eigendecompositions cost
-``n_base * 1.5e-9 s * (2N)^3`` (measured 0.44-1.2 ns) and hold
-``8 n_base (6 N^2)`` bytes.
+evaluates. The law's cost on its ``n_base`` base deployments is that of its
+route (:mod:`crlb.design._lawroute`): one dense eigendecomposition each,
+``~ 3.5e-10 s (2N)^3``, for small N, selected inversions of the sparse
+``F_G + M D``, ``~ 0.6 ms + 200 ns`` per nonzero for each M, for large N.
 
 >>> from crlb.design import DesignProblem
 >>> p = DesignProblem(n_agents=10, size=100.0, radius=40.0, target=0.01, max_anchors=10**9)
@@ -58,7 +59,6 @@ __all__ = ["EvaluationBudget", "check_law", "deployment_cost", "evaluation_cost"
 
 PAIR_SECONDS = 5e-8  # per agent-agent or agent-anchor pair (distances, unit vectors, sums)
 DENSE_SECONDS = 3e-10  # per (2N)^3: the dense bound of one deployment (2N x 2N)
-EIGH_SECONDS = 1.5e-9  # per (2N)^3: one dense eigendecomposition (the law's base deployments)
 _CHUNK_PAIRS = 2_000_000  # pair products are formed in chunks of at most this many pairs
 
 
@@ -200,7 +200,13 @@ def evaluation_cost(problem: DesignProblem, replicates: int, m: int) -> str:
 
 
 def check_law(problem: DesignProblem, n_base: int, budget: EvaluationBudget) -> None:
-    """Raise unless the law's ``n_base`` dense eigendecompositions fit ``budget``.
+    """Raise unless the law on ``n_base`` base deployments fits ``budget``.
+
+    The estimate is that of the route the law takes
+    (:func:`crlb.design._lawroute.law_estimate`): the dense pencil, one
+    ``2N x 2N`` eigendecomposition per base deployment, for small N, or about
+    30 selected inversions of the sparse ``F_G + M D`` for large N (whose
+    size follows from the expected number of links, ``rho (N - 1)`` per agent).
 
     Raises
     ------
@@ -211,20 +217,27 @@ def check_law(problem: DesignProblem, n_base: int, budget: EvaluationBudget) -> 
     Examples
     --------
     >>> from crlb.design import DesignProblem
+    >>> check_law(DesignProblem(n_agents=1000, size=1342.0, radius=50.0, target=1.0), 16,
+    ...           EvaluationBudget())   # a few seconds by selected inversion: fits
     >>> big = DesignProblem(n_agents=100_000, size=1e4, radius=50.0, target=1.0)
     >>> check_law(big, 16, EvaluationBudget())  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
     crlb.errors.InvalidParameterError: n_agents = 100000: the design's law ... beyond the budget ...
     """
+    from ._lawroute import law_estimate
+
     n = problem.n_agents
-    seconds = n_base * EIGH_SECONDS * (2 * n) ** 3
-    memory = 8.0 * n_base * ((2 * n) ** 2 + 2 * n * n) + 64.0 * (2 * n) ** 2
+    seconds, memory, route = law_estimate(n, problem.rho_value()[0], n_base, budget.memory)
     if seconds > budget.seconds or memory > budget.memory:
+        how = (
+            f"the eigendecomposition of a dense {2 * n} x {2 * n} matrix"
+            if route == "pencil"
+            else f"selected inversions of a sparse {2 * n} x {2 * n} matrix"
+        )
         raise InvalidParameterError(
-            f"n_agents = {n}: the design's law needs the eigendecomposition of a dense "
-            f"{2 * n} x {2 * n} matrix on {n_base} base deployment(s), an estimated "
-            f"{seconds:.3g} s and {_size(memory)}, beyond the budget ({budget.describe()}); "
-            "use fewer agents or base deployments, or a larger budget",
+            f"n_agents = {n}: the design's law needs {how} on {n_base} base deployment(s), "
+            f"an estimated {seconds:.3g} s and {_size(memory)}, beyond the budget "
+            f"({budget.describe()}); use fewer agents or base deployments, or a larger budget",
             param="n_agents",
         )

@@ -51,7 +51,7 @@ from crlb.sweep import task as sweep_task
 from ._budget import EvaluationBudget, check_law, deployment_cost, evaluation_cost, exact_limit
 from ._curves import DesignCurve, _Rows
 from ._feasibility import ExactSearch, bracket, feasibility
-from ._lawroute import LawRoute, sparse_geometry
+from ._lawroute import LawRoute, pencil_bytes, sparse_geometry
 from ._problem import DesignProblem, parse_statistic
 from ._result import DesignResult
 from ._search import search_many, smallest_below
@@ -188,6 +188,8 @@ class _Law:
         self.paper = paper
         params = {**_task_points(problem), "n_anchors": 0}
         field = Field.torus(problem.size) if problem.torus else Field.square(problem.size)
+        # the dense pencil only where n_base of them fit the memory budget
+        dense_ok = n_base * pencil_bytes(problem.n_agents) <= _budget(budget).memory
         self.F, self.routes, self.jensen = [], [], []
         self.cache: dict[int, NDArray[np.float64]] = {}
         for r in range(n_base):
@@ -197,10 +199,10 @@ class _Law:
             F = _sparse_base_geometry(params, agents)
             self.F.append(F)
             if paper:
-                self.routes.append(LawRoute(F, 0.5 * self.rho))
+                self.routes.append(LawRoute(F, 0.5 * self.rho, pencil=dense_ok))
                 continue
             D = anchor_coverage(agents, problem.radius, field)
-            self.routes.append(LawRoute(F, D))
+            self.routes.append(LawRoute(F, D, pencil=dense_ok))
             q, tr_inv = jensen_terms(agents, problem.radius, field)
             d = F.diagonal()
             N = agents.shape[0]
@@ -237,6 +239,10 @@ class _Law:
             return np.stack([_base_bound(F) for F in self.F])
         law = np.stack([route.mse(m) for route in self.routes])
         return law if self.paper else law * (1.0 + self.correction(m))
+
+    def per_m_cost(self) -> float:
+        """Estimated seconds of one core of one more M on every base deployment."""
+        return float(sum(route.next_cost() for route in self.routes))
 
     def trace(self, m: ArrayLike) -> NDArray[np.float64]:
         """(n_base, len(m)) the law's trace at g = 1 (valid for m > 0)."""
@@ -554,8 +560,8 @@ def design(
                 exact_rows, ex, targets, law_ans, extra, lo_m, search.top
             )
         search = replace(search, spent=ex.spent, cut=ex.exhausted)
-    _extend_law_curve(p, law_rows, [*law_ans, *ex_ans], exact_rows, lo_m)
-    _extend_law_curve(p, paper_rows, [*paper_ans, *ex_ans], exact_rows, lo_m)
+    _extend_law_curve(p, law_rows, [*law_ans, *ex_ans], exact_rows, lo_m, law.per_m_cost())
+    _extend_law_curve(p, paper_rows, [*paper_ans, *ex_ans], exact_rows, lo_m, paper.per_m_cost())
     feasible, reason, per_ok, alpha_min = feasibility(
         p, gs, ex_ans if run_exact else law_ans, law_rows, exact_rows, search
     )
@@ -722,18 +728,31 @@ def _check_evaluable(
         )
 
 
+#: Estimated seconds of one core that the plot grid of one law may cost (beyond the M that
+#: the searches evaluated); the grid is thinned from 120 M to at least PLOT_MIN_POINTS when
+#: each M costs more (selected inversions, large N).
+PLOT_SECONDS = 0.25
+PLOT_MIN_POINTS = 8
+
+
 def _extend_law_curve(
     p: DesignProblem,
     law_rows: _Rows,
     answers: Sequence[int | None],
     exact_rows: _Rows | None,
     lo: int,
+    per_m: float = 0.0,
 ) -> None:
     """The law's curve for plots: every M evaluated exactly, and a grid up to twice the
-    largest answer."""
+    largest answer: M = lo..60 and 60 M spaced geometrically, or, when that would cost
+    more than PLOT_SECONDS at ``per_m`` seconds per M, fewer M spaced geometrically."""
     found = [m for m in answers if m is not None]
     evaluated = list(exact_rows.rows) if exact_rows is not None else []
     top = min(p.max_anchors, max([2 * max(found, default=10), *evaluated, 10]))
-    grid = np.r_[np.arange(lo, min(top, 60) + 1), np.geomspace(max(lo, 1), top, 60).round()]
+    if 120 * per_m <= PLOT_SECONDS:
+        grid = np.r_[np.arange(lo, min(top, 60) + 1), np.geomspace(max(lo, 1), top, 60).round()]
+    else:
+        n = max(PLOT_MIN_POINTS, int(PLOT_SECONDS / per_m))
+        grid = np.geomspace(max(lo, 1), top, n).round()
     for m in (*np.unique(grid).astype(int), *evaluated):
         law_rows(int(m))

@@ -36,7 +36,14 @@ from numpy.typing import NDArray
 from crlb._lib.torus import min_image
 from crlb.errors import InvalidParameterError
 
-__all__ = ["LawRoute", "law_costs", "sparse_geometry"]
+__all__ = [
+    "LawRoute",
+    "expected_nnz",
+    "law_costs",
+    "law_estimate",
+    "pencil_bytes",
+    "sparse_geometry",
+]
 
 # One core of the development machine (OPENBLAS_NUM_THREADS=1), N = 100-1000, measured by
 # benchmarks/bench_design.py's law rows: law_spectrum 2.8-8.8e-10 s per (2N)^3 (the larger at
@@ -50,6 +57,50 @@ SPARSE_NNZ_SECONDS = 2e-7  # ... plus this per nonzero of F_G
 #: A route starts on the pencil when it costs at most this many selected inversions (a search
 #: over M asks for about 20 per law).
 START_PENCIL_CALLS = 20
+
+
+#: Evaluations of M per base deployment that :func:`law_estimate` assumes: a secant search
+#: (about 6-10 per target) and the thinned plot grid (8).
+LAW_CALLS = 30
+
+
+def expected_nnz(n_agents: int, rho: float) -> float:
+    """Expected nonzeros of ``F_G`` (2N x 2N): ``4 N (1 + (N - 1) rho)`` for link probability rho.
+
+    Examples
+    --------
+    >>> expected_nnz(1000, 0.0)   # the diagonal blocks only
+    4000.0
+    """
+    return 4.0 * n_agents * (1.0 + (n_agents - 1) * min(max(rho, 0.0), 1.0))
+
+
+def pencil_bytes(n_agents: int) -> float:
+    """Peak bytes of one pencil: F_G, D, S and the eigenvectors, dense (2N x 2N) each."""
+    return 8.0 * 5 * (2 * n_agents) ** 2
+
+
+def law_estimate(n_agents: int, rho: float, n_base: int, memory: float) -> tuple[float, float, str]:
+    """``(seconds, bytes, route)`` of the field's law on ``n_base`` base deployments.
+
+    The cheaper route for :data:`LAW_CALLS` evaluations of M: the pencil's
+    one-off eigendecomposition (only if ``n_base`` of them fit ``memory``) or
+    that many selected inversions, which hold about ``64 nnz log2(2N)``
+    bytes (the fill of nested dissection). Theorem 2's law, beside it in
+    :func:`crlb.design.design`, costs about as much again.
+
+    Examples
+    --------
+    >>> s, b, route = law_estimate(1000, 0.005, 16, 2.0**30)
+    >>> route, round(s, 1), b < 2**30
+    ('sparse', 2.6, True)
+    """
+    nnz = expected_nnz(n_agents, rho)
+    pencil, _, sparse = law_costs(n_agents, nnz)
+    dense_bytes = n_base * pencil_bytes(n_agents)
+    if dense_bytes <= memory and pencil <= LAW_CALLS * sparse:
+        return n_base * pencil, dense_bytes, "pencil"
+    return n_base * LAW_CALLS * sparse, 64.0 * nnz * max(1.0, math.log2(2 * n_agents)), "sparse"
 
 
 def law_costs(n_agents: int, nnz: float, *, paper: bool = False) -> tuple[float, float, float]:
@@ -72,7 +123,10 @@ def law_costs(n_agents: int, nnz: float, *, paper: bool = False) -> tuple[float,
     """
     n = 2 * n_agents
     pencil = (EIGH_SECONDS if paper else PENCIL_SECONDS) * n**3
-    return pencil, EVAL_SECONDS * n * n_agents, SPARSE_CALL_SECONDS + SPARSE_NNZ_SECONDS * nnz
+    # nested dissection on a planar graph: O(n^1.5) beyond the measured N <= 1000
+    grow = max(1.0, math.sqrt(n_agents / 1000.0))
+    sparse = SPARSE_CALL_SECONDS + SPARSE_NNZ_SECONDS * nnz * grow
+    return pencil, EVAL_SECONDS * n * n_agents, sparse
 
 
 def sparse_geometry(
@@ -179,6 +233,9 @@ class LawRoute:
     increment : ndarray, shape (N, 2, 2), or float
         ``Phi_k`` of every agent (the field's law), or ``c`` for ``D = c I``
         (Theorem 2, ``c = rho / 2``).
+    pencil : bool
+        Whether the dense pencil may be built (False when it would not fit
+        the memory budget): then every M is a selected inversion.
 
     Examples
     --------
@@ -190,8 +247,11 @@ class LawRoute:
     'pencil'
     """
 
-    def __init__(self, F: sp.csr_array, increment: NDArray[np.float64] | float) -> None:
+    def __init__(
+        self, F: sp.csr_array, increment: NDArray[np.float64] | float, *, pencil: bool = True
+    ) -> None:
         self.F = F
+        self.allow_pencil = pencil
         self.N = F.shape[0] // 2
         self.paper = np.ndim(increment) == 0
         N = self.N
@@ -209,7 +269,7 @@ class LawRoute:
         self.pencil_cost, self.eval_cost, self.sparse_cost = law_costs(N, F.nnz, paper=self.paper)
         self.spent = 0.0  # estimated seconds of selected inversions so far
         self._pencil = None
-        if self.pencil_cost <= START_PENCIL_CALLS * self.sparse_cost:
+        if pencil and self.pencil_cost <= START_PENCIL_CALLS * self.sparse_cost:
             self._build_pencil()
 
     @property
@@ -217,9 +277,14 @@ class LawRoute:
         """``"pencil"`` or ``"sparse"``: the route the next M takes (unless it switches)."""
         return "pencil" if self._pencil is not None else "sparse"
 
+    def next_cost(self) -> float:
+        """Estimated seconds of one core of one more M on the current route."""
+        return self.eval_cost if self._pencil is not None else self.sparse_cost
+
     def mse(self, m: int) -> NDArray[np.float64]:
         """(N,) each agent's ``tr [(F_G + m D)^{-1}]_kk``, m > 0 (inf: not identifiable)."""
-        if self._pencil is None and self.spent + self.sparse_cost > self.pencil_cost:
+        switch = self.allow_pencil and self.spent + self.sparse_cost > self.pencil_cost
+        if self._pencil is None and switch:
             self._build_pencil()  # the selected inversions so far would have paid for it
         if self._pencil is not None:
             return self._pencil(float(m))

@@ -142,12 +142,12 @@ def smallest_below(
     The same answer as :func:`smallest_meeting` on the predicate ``value(M) <=
     target`` (both return the M where it changes), in fewer evaluations when
     ``value`` is smooth: the next M is where the line through the two points
-    of the bracket, in ``log M``-``log value``, meets the target (a scaling
-    law falls like a power of M), beyond the bracket the law ``value ~
-    M^{-1/2}`` of an RMSE; a bisection in ``log M`` whenever the bracket has
-    not halved in two steps, so never more than about twice bisection's
-    ``O(log)`` evaluations. Where ``value`` is infinite or not positive it
-    gallops (doubling) or bisects.
+    evaluated last, in ``log M``-``log value``, meets the target (a scaling
+    law falls like a power of M; from a single point, the law ``value ~
+    M^{-1/2}`` of an RMSE), kept strictly inside the bracket of M known to
+    fail and to meet, so that near the answer it tests the neighbours; after
+    :data:`SECANT_STEPS` steps it bisects in ``log M``. Where ``value`` is
+    infinite or not positive it gallops (doubling) or bisects.
 
     Parameters
     ----------
@@ -177,48 +177,47 @@ def smallest_below(
     900
     """
     bad, good = lo - 1, hi + 1  # value(bad) > target (or bad < lo), value(good) <= target
-    vbad = vgood = math.nan
+    seen: list[tuple[int, float]] = []
     m = min(max(int(start), lo), hi)
-    widths: list[int] = []
     while True:
         v = float(value(m))
+        seen.append((m, v))
         if v <= target:
-            good, vgood = m, v
+            good = m
         else:
-            bad, vbad = m, v
+            bad = m
         if good - bad <= 1:
             return good if good <= hi else None
-        widths.append(good - bad)
-        m = _next_point(bad, vbad, good, vgood, target, lo, hi, widths)
+        m = _next_point(seen, bad, good, target, lo, hi)
 
 
-def _next_point(bad, vbad, good, vgood, target, lo, hi, widths) -> int:
+#: Secant steps before :func:`smallest_below` falls back to bisection (in log M).
+SECANT_STEPS = 10
+
+
+def _next_point(seen, bad, good, target, lo, hi) -> int:
     """The next M strictly inside (bad, good), see :func:`smallest_below`."""
-    inside = good <= hi and bad >= lo
-    halving = len(widths) < 3 or widths[-1] <= widths[-3] / 2
-    if inside and not halving:  # safeguard: bisect in log M
-        guess = math.sqrt(max(bad, 0.5) * good)
-    elif good > hi:  # nothing meets yet: extrapolate up from bad
-        guess = _power_guess(bad, vbad, target, 2.0 * bad + 1.0)
-    elif bad < lo:  # everything meets so far: extrapolate down from good
-        guess = _power_guess(good, vgood, target, 0.5 * good)
+    (m1, v1), (m2, v2) = seen[-2] if len(seen) > 1 else (0, math.nan), seen[-1]
+    if len(seen) > SECANT_STEPS and bad >= lo and good <= hi:
+        guess = math.sqrt(max(bad, 0.5) * good)  # the safeguard: bisect
+    elif len(seen) > 1 and _usable(m1, v1) and _usable(m2, v2) and v1 != v2:
+        guess = _log_secant(m1, v1, m2, v2, target)
+    elif _usable(m2, v2):
+        guess = m2 * (v2 / target) ** 2  # an RMSE ~ M^{-1/2}
+    elif good > hi:
+        guess = 2.0 * bad + 1.0  # gallop
     else:
-        guess = _log_secant(bad, vbad, good, vgood, target)
+        guess = 0.5 * (bad + good)
     g = math.ceil(guess) if math.isfinite(guess) else (bad + good) // 2
     return int(min(max(g, bad + 1, lo), good - 1, hi))
 
 
-def _power_guess(m, v, target, fallback) -> float:
-    """Where ``v (M / m)^{-1/2}`` meets the target."""
-    if not (m > 0 and 0 < v < math.inf):
-        return fallback
-    return m * (v / target) ** 2
+def _usable(m, v) -> bool:
+    return m > 0 and 0 < v < math.inf
 
 
 def _log_secant(m1, v1, m2, v2, target) -> float:
     """Where the line through (log m, log v) of the two points meets log target."""
-    if not (m1 > 0 and 0 < v1 < math.inf and 0 < v2 < math.inf and v1 > v2):
-        return math.sqrt(max(m1, 0.5) * m2)
     x1, x2 = math.log(m1), math.log(m2)
     y1, y2, yt = math.log(v1), math.log(v2), math.log(target)
-    return math.exp(x1 + (yt - y1) * (x2 - x1) / (y2 - y1))
+    return math.exp(min(x1 + (yt - y1) * (x2 - x1) / (y2 - y1), 700.0))  # capped: no overflow
