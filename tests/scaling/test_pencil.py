@@ -114,3 +114,25 @@ def test_validation():
     assert s.t.flags.writeable is False
     with pytest.raises(InvalidParameterError):
         s.agent_mse([-1])
+
+
+def test_block_increment_takes_one_eigh_and_agrees_with_the_full_matrix_route():
+    """Per-agent blocks of a well-conditioned D take the scaled route (one eigh of
+    D^-1/2 F D^-1/2); the full matrix takes the Cholesky route: the same pencil."""
+    P, F = _network(B=2, N=12)
+    Phi = anchor_coverage(P, 40.0, Field.square(100.0))
+    m = [0, 1, 7, 100, 5000, 10**7]
+    scaled = law_spectrum(F, Phi)
+    full = law_spectrum(F, block_diagonal_increment(Phi))
+    np.testing.assert_allclose(scaled.agent_mse(m), full.agent_mse(m), rtol=1e-10)
+    np.testing.assert_allclose(scaled.t.sum(-1), full.t.sum(-1), rtol=1e-10)
+
+
+def test_m_values_in_any_order_with_zero_among_them():
+    P, F = _network(B=2)
+    D = anchor_coverage(P, 40.0, Field.square(100.0))
+    s = law_spectrum(F, D)
+    both = s.agent_mse([300, 0, 5])
+    for j, mj in enumerate([300, 0, 5]):
+        # one matrix product for all m: the same sums up to the last bit
+        np.testing.assert_allclose(both[:, j], s.agent_mse([mj])[:, 0], rtol=1e-14)
