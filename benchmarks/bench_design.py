@@ -10,18 +10,42 @@ prints, as time ratios (baseline / crlb):
 * the single-agent bound map: crlb's vectorized :func:`crlb.design.bound_map`
   against :func:`crlb.network_bounds` of a one-agent graph per grid point;
 * one design answer, law only and law + exact Monte Carlo (no baseline: the
-  wall-clock time of the CLI's default question).
+  wall-clock time of the CLI's default question);
+* the law's answer (the field's law, default 16 base deployments) at N = 50,
+  200 and 1000 agents at the README example's density (L = 300 sqrt(N / 50) m,
+  R = 50 m, target 1 m, q90): CPU seconds of crlb's route (selected inversion
+  of the sparse F_G + M D for large N, the pencil for small N, a secant
+  search) against the pencil route it replaced (a dense F_G, one Cholesky
+  pencil per base deployment, the galloping search), the answers compared;
+  and the whole ``design(method="law")`` (both laws and the plot grid). At
+  N = 1000 the old route runs on 2 of the 16 base deployments and is scaled
+  by 8 (its cost is the same per deployment), comparing those deployments'
+  per-agent values at the answer.
+
+The law rows measure CPU time (``time.process_time``) on one BLAS thread
+(set before numpy loads); the target is the new route's CPU time at N = 1000.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
-import numpy as np
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-from crlb import Gaussian, geometry_matrix, network_bounds, position_bounds
-from crlb.design import DesignProblem, bound_map, deployment_graph, design, greedy_placement
+import numpy as np  # noqa: E402
+
+from crlb import Gaussian, geometry_matrix, network_bounds, position_bounds  # noqa: E402
+from crlb.design import (  # noqa: E402
+    DesignProblem,
+    bound_map,
+    deployment_graph,
+    design,
+    greedy_placement,
+    search_many,
+)
 
 
 def timed(fn, *args, **kwargs):
@@ -111,7 +135,95 @@ def main(quick: bool = False) -> None:
     )
 
 
+def law_problem(N: int) -> DesignProblem:
+    """The README example's density (50 agents in 300 m x 300 m, R = 50 m) at N agents."""
+    return DesignProblem(n_agents=N, size=300.0 * np.sqrt(N / 50), radius=50.0, target=1.0,
+                         statistic="q90", max_anchors=10**5)  # fmt: skip
+
+
+def law_answer(p: DesignProblem):
+    """crlb's law answer: the routes of crlb.design._lawroute and the secant search."""
+    from crlb.design._curves import _Rows
+    from crlb.design._design import _Law, _law_answers
+
+    law = _Law(p, 16, 0)
+    rows = _Rows(p, law.mse)
+    return _law_answers(rows, p.target * np.sqrt(p.g()), 1, p.max_anchors)[0], law
+
+
+def old_law_answer(p: DesignProblem, n_base: int):
+    """The route it replaced: dense F_G, law_spectrum on the full D (its Cholesky route), one
+    M per call, the galloping search_many."""
+    from crlb.design._curves import _Rows
+    from crlb.design._design import _draw_agents, _task_points
+    from crlb.scaling import (
+        Field,
+        anchor_coverage,
+        block_diagonal_increment,
+        geometry_matrices,
+        jensen_terms,
+        law_spectrum,
+    )
+    from crlb.sweep import unit_seed
+
+    params = {**_task_points(p), "n_anchors": 0}
+    field = Field.square(p.size)
+    spectra, terms = [], []
+    for r in range(n_base):
+        rng = np.random.default_rng(unit_seed(params, r, seed=0, common_random_numbers=True))
+        P = _draw_agents(params, rng)
+        F = geometry_matrices(P[None], None, p.radius)[0]
+        D = anchor_coverage(P, p.radius, field)
+        spectra.append(law_spectrum(F, block_diagonal_increment(D)))
+        q, tr_inv = jensen_terms(P, p.radius, field)
+        d = np.diag(F)
+        terms.append((q / tr_inv, np.trace(D, axis1=1, axis2=2), d[: len(P)] + d[len(P) :]))
+
+    def mse(m):
+        out = []
+        for s, (J, tr_phi, tr_f) in zip(spectra, terms):
+            w, a = m * tr_phi / (tr_f + m * tr_phi), J / m
+            out.append(s.agent_mse([m])[0] * (1 + w * w * (a + 1.75 * a * a)))
+        return np.stack(out)
+
+    rows = _Rows(p, mse)
+    target = p.target * np.sqrt(p.g()[0])
+    ans = search_many([lambda m: rows(m)["value"] <= target], [1], 1, p.max_anchors)[0]
+    return ans, mse
+
+
+def cpu(fn, *args, **kwargs):
+    t = time.process_time()
+    out = fn(*args, **kwargs)
+    return time.process_time() - t, out
+
+
+def law_rows(sizes=(50, 200, 1000)) -> None:
+    load = os.getloadavg()[0]
+    print(f"law answer, 16 base deployments, CPU s (one BLAS thread; load average {load:.1f}):")
+    print(f"  {'N':>5} {'crlb':>8} {'pencil route':>13} {'ratio':>7}  {'M':>6}  same  "
+          f"{'design(method=law)':>18}")  # fmt: skip
+    for N in sizes:
+        p = law_problem(N)
+        t_new, (m_new, law) = cpu(law_answer, p)
+        n_old = 16 if N <= 200 else 2
+        t_old, (m_old, old_mse) = cpu(old_law_answer, p, n_old)
+        t_old *= 16 / n_old
+        if n_old == 16:
+            same = m_old == m_new
+        else:  # the old route's deployments are the first ones of the new route's
+            same = bool(np.allclose(old_mse(m_new), law.mse(m_new)[:n_old], rtol=1e-9))
+        t_design, _ = cpu(design, p, method="law")
+        scaled = "" if n_old == 16 else " (pencil route: 2 deployments x 8)"
+        print(f"  {N:>5} {t_new:>8.3f} {t_old:>13.2f} {t_old / t_new:>6.0f}x  {m_new:>6}  "
+              f"{same!s:>4}  {t_design:>18.3f}{scaled}")  # fmt: skip
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
-    main(ap.parse_args().quick)
+    ap.add_argument("--law", action="store_true", help="only the law rows (N = 50, 200, 1000)")
+    args = ap.parse_args()
+    if not args.law:
+        main(args.quick)
+    law_rows((50, 200) if args.quick else (50, 200, 1000))

@@ -199,10 +199,10 @@ class _Law:
             F = _sparse_base_geometry(params, agents)
             self.F.append(F)
             if paper:
-                self.routes.append(LawRoute(F, 0.5 * self.rho, pencil=dense_ok))
+                self.routes.append(LawRoute(F, 0.5 * self.rho, pencil=dense_ok, share=n_base))
                 continue
             D = anchor_coverage(agents, problem.radius, field)
-            self.routes.append(LawRoute(F, D, pencil=dense_ok))
+            self.routes.append(LawRoute(F, D, pencil=dense_ok, share=n_base))
             q, tr_inv = jensen_terms(agents, problem.radius, field)
             d = F.diagonal()
             N = agents.shape[0]

@@ -54,9 +54,14 @@ EIGH_SECONDS = 2.0e-10  # per (2N)^3: eigh(F_G), Theorem 2's pencil
 EVAL_SECONDS = 7.0e-10  # per 2 N^2: one M on the pencil
 SPARSE_CALL_SECONDS = 6e-4  # per M by selected inversion ...
 SPARSE_NNZ_SECONDS = 2e-7  # ... plus this per nonzero of F_G
-#: A route starts on the pencil when it costs at most this many selected inversions (a search
-#: over M asks for about 20 per law).
-START_PENCIL_CALLS = 20
+#: A route starts on the pencil when it costs at most this many selected inversions (the
+#: secant search asks for about 6 M per target) and its share of SPARSE_LOAD_SECONDS: for
+#: 16 base deployments at the README example's density, from N of about 250 on, selected
+#: inversion.
+START_PENCIL_CALLS = 8
+#: The one-off CPU cost of the compiled sparse kernels in a fresh process (numba's cache
+#: loaded on the first selected inversion), shared by the routes of one law.
+SPARSE_LOAD_SECONDS = 0.3
 
 
 #: Evaluations of M per base deployment that :func:`law_estimate` assumes: a secant search
@@ -236,6 +241,9 @@ class LawRoute:
     pencil : bool
         Whether the dense pencil may be built (False when it would not fit
         the memory budget): then every M is a selected inversion.
+    share : int
+        Routes that share the one-off :data:`SPARSE_LOAD_SECONDS` (the base
+        deployments of one law).
 
     Examples
     --------
@@ -248,7 +256,12 @@ class LawRoute:
     """
 
     def __init__(
-        self, F: sp.csr_array, increment: NDArray[np.float64] | float, *, pencil: bool = True
+        self,
+        F: sp.csr_array,
+        increment: NDArray[np.float64] | float,
+        *,
+        pencil: bool = True,
+        share: int = 1,
     ) -> None:
         self.F = F
         self.allow_pencil = pencil
@@ -269,7 +282,8 @@ class LawRoute:
         self.pencil_cost, self.eval_cost, self.sparse_cost = law_costs(N, F.nnz, paper=self.paper)
         self.spent = 0.0  # estimated seconds of selected inversions so far
         self._pencil = None
-        if pencil and self.pencil_cost <= START_PENCIL_CALLS * self.sparse_cost:
+        sparse = START_PENCIL_CALLS * self.sparse_cost + SPARSE_LOAD_SECONDS / share
+        if pencil and self.pencil_cost <= sparse:
             self._build_pencil()
 
     @property

@@ -81,6 +81,7 @@ def test_selected_inversion_equals_the_pencil_for_every_agent(paper):
 
 def test_the_route_moves_to_the_pencil_once_the_inversions_would_have_paid_for_it(monkeypatch):
     monkeypatch.setattr(_lawroute, "START_PENCIL_CALLS", 0)
+    monkeypatch.setattr(_lawroute, "SPARSE_LOAD_SECONDS", 0.0)
     monkeypatch.setattr(_lawroute, "EIGH_SECONDS", 1e-7)  # a pencil worth about 25 inversions
     P, _ = _deployment(N=30, seed=3)
     route = LawRoute(sparse_geometry(P, np.zeros((0, 2)), 50.0), 0.05)
@@ -117,6 +118,7 @@ def _pencil_law(problem, n_base, seed, m):
 def test_the_law_per_agent_statistics_equal_todays_pencil_route(monkeypatch, force):
     if force == "sparse":
         monkeypatch.setattr(_lawroute, "START_PENCIL_CALLS", 0)
+        monkeypatch.setattr(_lawroute, "SPARSE_LOAD_SECONDS", 0.0)
         monkeypatch.setattr(_lawroute, "PENCIL_SECONDS", 1e9)  # never switch
     p = DesignProblem(n_agents=25, size=250.0, radius=60.0, target=1.0, statistic="q90",
                       anchors=[[10.0, 10.0]])  # fmt: skip
@@ -147,6 +149,7 @@ def test_design_answers_are_the_same_on_both_routes(monkeypatch):
                       alpha=(0.4, 0.8), max_anchors=10**4)  # fmt: skip
     pencil = design(p, method="law", n_base=4)
     monkeypatch.setattr(_lawroute, "START_PENCIL_CALLS", 0)
+    monkeypatch.setattr(_lawroute, "SPARSE_LOAD_SECONDS", 0.0)
     monkeypatch.setattr(_lawroute, "PENCIL_SECONDS", 1e9)
     sparse = design(p, method="law", n_base=4)
     assert sparse.law_anchors == pencil.law_anchors
