@@ -5,9 +5,11 @@ in an ``L x L`` square, radius R, the LOS/NLOS noise, the LOS fraction
 ``alpha``) and a target RMSE; :func:`design` answers with the smallest
 number of randomly placed anchors ``M`` that meets it, computed two ways:
 
-1. **the anchor scaling law** (Theorem 2): new anchors add on average
-   ``(rho M / 2) I`` to ``F_G``, so the bound is read off the eigenvalues of
-   the agents' own ``F_G`` (fast; a bisection over M);
+1. **the anchor scaling law**: new anchors add on average ``M D`` to the
+   agents' own ``F_G`` (``D = blockdiag(Phi_k)`` for the law that holds in
+   the field, ``(rho / 2) I`` for Theorem 2), so the bound is read off the
+   blocks of ``(F_G + M D)^{-1}`` (fast: the pencil or selected inversion,
+   :mod:`crlb.design._lawroute`; a secant search over M);
 2. **exact bounds on random deployments**: a Monte Carlo over deployments
    through :func:`crlb.sweep.run_sweep`; the answer is the smallest M whose
    *upper* confidence limit meets the target.
@@ -493,11 +495,14 @@ def design(
 
     Notes
     -----
-    Law: for each base deployment with ``F_G = V diag(lambda) V^T`` the law
-    gives agent k the MSE
-    :math:`\\frac1g \\sum_i (V_{ki}^2 + V_{N+k,i}^2)/(\\lambda_i + \\rho M/2)`,
-    which sums over agents to Theorem 2's trace and falls with M; the design
-    statistic over the base deployments is bisected in M.
+    Law: for each base deployment the law gives agent k the MSE
+    ``tr [(F_G + M D)^{-1}]_kk / g`` (times its Jensen term), with Theorem 2's
+    ``D = (rho / 2) I`` beside it for comparison; the blocks come from the
+    pencil (small N) or from selected inversion of the sparse ``F_G + M D``
+    (large N), :mod:`crlb.design._lawroute`. The design statistic over the
+    base deployments falls with M and is searched by secants in
+    ``log M``-``log value`` (:func:`crlb.design._search.smallest_below`: the
+    M bisection would find, in about 6 evaluations).
 
     Exact: per-agent bounds of ``replicates`` random deployments per M
     (:func:`design_task` through :func:`crlb.sweep.run_sweep` with common
