@@ -270,7 +270,7 @@ class LawRoute:
         N = self.N
         if self.paper:
             self.c = float(increment)
-            self.D = sp.identity(2 * N, format="csr") * self.c
+            self.D = sp.eye_array(2 * N, format="csr") * self.c
         else:
             B = np.asarray(increment, dtype=float)
             self.blocks = B
