@@ -215,7 +215,7 @@ def law_rows(sizes=(50, 200, 1000)) -> None:
             same = bool(np.allclose(old_mse(m_new), law.mse(m_new)[:n_old], rtol=1e-9))
         t_design, _ = cpu(design, p, method="law")
         scaled = "" if n_old == 16 else " (pencil route: 2 deployments x 8)"
-        print(f"  {N:>5} {t_new:>8.3f} {t_old:>13.2f} {t_old / t_new:>6.0f}x  {m_new:>6}  "
+        print(f"  {N:>5} {t_new:>8.3f} {t_old:>13.2f} {t_old / t_new:>6.1f}x  {m_new:>6}  "
               f"{same!s:>4}  {t_design:>18.3f}{scaled}")  # fmt: skip
 
 
