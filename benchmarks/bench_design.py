@@ -148,7 +148,7 @@ def law_answer(p: DesignProblem):
 
     law = _Law(p, 16, 0)
     rows = _Rows(p, law.mse)
-    return _law_answers(rows, p.target * np.sqrt(p.g()), 1, p.max_anchors)[0], law
+    return _law_answers(law, rows, p.target * np.sqrt(p.g()), 1, p.max_anchors)[0], law
 
 
 def old_law_answer(p: DesignProblem, n_base: int):

@@ -38,6 +38,7 @@ in :func:`search_many`.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from typing import Any
@@ -186,6 +187,7 @@ class _Law:
 
         n_base = 1 if problem.agent_positions else n_base
         check_law(problem, n_base, _budget(budget))  # before any matrix is allocated
+        self.statistic, self.reliability = problem.statistic, problem.reliability
         self.rho, self.rho_how = problem.rho_value()
         self.paper = paper
         params = {**_task_points(problem), "n_anchors": 0}
@@ -241,6 +243,18 @@ class _Law:
             return np.stack([_base_bound(F) for F in self.F])
         law = np.stack([route.mse(m) for route in self.routes])
         return law if self.paper else law * (1.0 + self.correction(m))
+
+    def start(self, target: float, lo: int, hi: int) -> int:
+        """A first guess of the law's answer for ``target`` (g = 1 units): the M at which the
+        anchors alone, ``(M D_k)^{-1}``, would meet it (the agents' own links only help)."""
+        from ._statistics import deployment_statistic
+
+        alone = np.stack([route.alone for route in self.routes])  # tr D_k^{-1} (M = 1)
+        s = deployment_statistic(alone, self.statistic)
+        value = float(np.quantile(s, self.reliability))
+        if not np.isfinite(value) or value <= 0:
+            return max(lo, 1)
+        return int(min(max(math.ceil((value / target) ** 2), lo, 1), hi))
 
     def per_m_cost(self) -> float:
         """Estimated seconds of one core of one more M on every base deployment."""
@@ -550,10 +564,10 @@ def design(
 
     law = _Law(p, n_base, seed, budget)
     law_rows = _Rows(p, law.mse)
-    law_ans = _law_answers(law_rows, targets, lo_m, p.max_anchors)
+    law_ans = _law_answers(law, law_rows, targets, lo_m, p.max_anchors)
     paper = _Law(p, n_base, seed, budget, paper=True)  # Theorem 2, for comparison
     paper_rows = _Rows(p, paper.mse)
-    paper_ans = _law_answers(paper_rows, targets, lo_m, p.max_anchors)
+    paper_ans = _law_answers(paper, paper_rows, targets, lo_m, p.max_anchors)
     notes = tuple(_law_note(p, law, m) for m in law_ans)
     none = (None,) * len(gs)
     exact_rows, (ex_ans, ex_point, ex_lower) = None, (none, none, none)
@@ -662,11 +676,14 @@ def _run_exact(method: str) -> bool:
     return method == "both"
 
 
-def _law_answers(rows: _Rows, targets, lo: int, hi: int) -> list[int | None]:
+def _law_answers(law: _Law, rows: _Rows, targets, lo: int, hi: int) -> list[int | None]:
     """Per target, the smallest M in ``[lo, hi]`` whose law statistic meets it: the law's
-    statistic falls with M like a power, so :func:`smallest_below` needs a handful of M."""
-    start = max(lo, 1)
-    return [smallest_below(lambda m: rows(m)["value"], tg, lo, hi, start) for tg in targets]
+    statistic falls with M like a power, so :func:`smallest_below` needs a handful of M
+    (from :meth:`_Law.start`; the answer does not depend on where it starts)."""
+    return [
+        smallest_below(lambda m: rows(m)["value"], tg, lo, hi, law.start(tg, lo, hi))
+        for tg in targets
+    ]
 
 
 def _meets(rows: _Rows, target: float, level: str) -> Callable[[int], bool]:

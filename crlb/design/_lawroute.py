@@ -271,9 +271,14 @@ class LawRoute:
         if self.paper:
             self.c = float(increment)
             self.D = sp.eye_array(2 * N, format="csr") * self.c
+            self.alone = np.full(N, 2.0 / self.c) if self.c > 0 else np.full(N, np.inf)
         else:
             B = np.asarray(increment, dtype=float)
             self.blocks = B
+            det = B[:, 0, 0] * B[:, 1, 1] - B[:, 0, 1] * B[:, 1, 0]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                alone = (B[:, 0, 0] + B[:, 1, 1]) / det
+            self.alone = np.where(det > 0, alone, np.inf)  # tr D_k^{-1}: the anchors alone
             k = np.arange(N)
             rows = np.concatenate([k, k, k + N, k + N])
             cols = np.concatenate([k, k + N, k, k + N])
