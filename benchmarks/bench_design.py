@@ -23,7 +23,8 @@ prints, as time ratios (baseline / crlb):
   per-agent values at the answer.
 
 The law rows measure CPU time (``time.process_time``) on one BLAS thread
-(set before numpy loads); the target is the new route's CPU time at N = 1000.
+(set before numpy loads), after the sparse kernels' one-off load (numba's cache, printed
+apart); the target is the new route's CPU time at N = 1000.
 """
 
 from __future__ import annotations
@@ -198,8 +199,20 @@ def cpu(fn, *args, **kwargs):
     return time.process_time() - t, out
 
 
+def kernels_load() -> float:
+    """CPU seconds of the first selected inversion in this process (numba's cache loaded)."""
+    import scipy.sparse as sp
+
+    from crlb.linalg import inverse_diagonal_blocks
+
+    F = sp.csr_array(np.diag([2.0, 3.0]))
+    return cpu(inverse_diagonal_blocks, F, np.array([[0, 1]]))[0]
+
+
 def law_rows(sizes=(50, 200, 1000)) -> None:
+    t_load = kernels_load()
     load = os.getloadavg()[0]
+    print(f"sparse kernels' one-off load in a fresh process: {t_load:.2f} s CPU (not in the rows)")
     print(f"law answer, 16 base deployments, CPU s (one BLAS thread; load average {load:.1f}):")
     print(f"  {'N':>5} {'crlb':>8} {'pencil route':>13} {'ratio':>7}  {'M':>6}  same  "
           f"{'design(method=law)':>18}")  # fmt: skip
