@@ -45,8 +45,8 @@ __all__ = [
     "sparse_geometry",
 ]
 
-# One core of the development machine (OPENBLAS_NUM_THREADS=1), N = 100-1000, measured by
-# benchmarks/bench_design.py's law rows: law_spectrum 2.8-8.8e-10 s per (2N)^3 (the larger at
+# One core of the development machine (OPENBLAS_NUM_THREADS=1, loaded), N = 100-1000 at link
+# densities of 10-90 nonzeros per row: law_spectrum 2.8-8.8e-10 s per (2N)^3 (the larger at
 # small N), eigh 1.6-3.5e-10, one pencil evaluation 4.9-22e-10 s per 2 N^2, one selected
 # inversion 0.97-13 ms (120-300 ns per nonzero of F_G).
 PENCIL_SECONDS = 3.5e-10  # per (2N)^3: law_spectrum (Cholesky, two triangular solves, eigh)
@@ -55,7 +55,7 @@ EVAL_SECONDS = 7.0e-10  # per 2 N^2: one M on the pencil
 SPARSE_CALL_SECONDS = 6e-4  # per M by selected inversion ...
 SPARSE_NNZ_SECONDS = 2e-7  # ... plus this per nonzero of F_G
 #: A route starts on the pencil when it costs at most this many selected inversions (the
-#: secant search asks for about 6 M per target) and its share of SPARSE_LOAD_SECONDS: for
+#: secant search asks for about 4-6 M per target) and its share of SPARSE_LOAD_SECONDS: for
 #: 16 base deployments at the README example's density, from N of about 250 on, selected
 #: inversion.
 START_PENCIL_CALLS = 8
@@ -64,8 +64,8 @@ START_PENCIL_CALLS = 8
 SPARSE_LOAD_SECONDS = 0.3
 
 
-#: Evaluations of M per base deployment that :func:`law_estimate` assumes: a secant search
-#: (about 6-10 per target) and the thinned plot grid (8).
+#: Evaluations of M per base deployment that :func:`law_estimate` assumes: secant searches
+#: (about 4-10 per target) and the thinned plot grid (at least 8).
 LAW_CALLS = 30
 
 
