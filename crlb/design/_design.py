@@ -364,7 +364,7 @@ def law_curve(
     seed : int
         Root seed (the same deployments as :func:`exact_curve`'s).
     budget : EvaluationBudget, optional
-        What the base deployments' eigendecompositions may cost (default
+        What the law on the base deployments may cost (default
         :class:`EvaluationBudget`).
 
     Returns
