@@ -79,24 +79,13 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg import blas, lapack, solve_triangular
 
 from crlb._lib.frozen import freeze_arrays
 from crlb._lib.jsonio import json_ready
 from crlb._lib.validate import integer, real
-from crlb.linalg import (
-    CERT,
-    DEFAULT_RTOL,
-    EPS,
-    as_information_blocks,
-    check_psd_blocks,
-    check_rtol,
-    dense_inverse_blocks,
-    identifiable,
-    information_eigh,
-    uncertain_pivots,
-)
+from crlb.linalg import CERT, DEFAULT_RTOL, EPS, as_information_blocks, check_psd_blocks, check_rtol
 
+from ._motion_recursion import Layout, Link, layout, permuted, sweeps
 from .bounds import agent_labels, rmse_summary
 from .errors import InvalidParameterError
 from .mobile import MobileBounds
@@ -109,9 +98,6 @@ __all__ = [
     "motion_block_bounds",
     "random_walk",
 ]
-
-#: Below ``WEAK_LINK max M_ii`` (``lambda_min(W)``) a link goes through the eigenvalues of ``M``.
-WEAK_LINK = 1e-6
 
 
 def _matrix(name: str, value: ArrayLike, s: int | None, unit: str) -> NDArray[np.float64]:
@@ -501,127 +487,6 @@ class MotionBounds(MobileBounds):
         return out
 
 
-# --- the recursions -----------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class _Layout:
-    """The internal order of one step's unknowns: slot ``c = a m + o`` of agent ``k`` at
-    ``c N + k`` (axis ``a``, derivative slot ``o``; position ``o = 0``, velocity ``o = 1``).
-    An agent's position block is then ``{k + a m N}`` and its velocity block
-    ``{N + k + a m N}``, and the network's ``[x_1..x_N, y_1..y_N]`` maps to ``a m N + k``."""
-
-    perm: NDArray[np.intp]  # slot -> model component (-1: padding)
-    m: int  # slots per axis
-    d: int
-    N: int
-
-    @property
-    def n(self) -> int:
-        return self.d * self.m * self.N
-
-
-def _layout(model: MotionModel, N: int) -> _Layout:
-    s, d = model.state_dim, model.dim
-    m = -(-s // d)
-    perm = np.full((d, m), -1, dtype=np.intp)
-    perm[:, 0] = model.positions
-    if model.velocities is not None:
-        perm[:, 1] = model.velocities
-    rest = iter(c for c in range(s) if c not in set(perm.ravel()))
-    for a in range(d):
-        for o in range(m):
-            if perm[a, o] < 0:
-                perm[a, o] = next(rest, -1)
-    return _Layout(perm.ravel(), m, d, N)
-
-
-def _permuted(M: NDArray[np.float64], lay: _Layout, pad: float) -> NDArray[np.float64]:
-    """``M`` (model order) in slot order; padding slots get ``pad`` on the diagonal (decoupled)."""
-    k = lay.perm.size
-    out = np.zeros((k, k))
-    real_ = lay.perm >= 0
-    out[np.ix_(real_, real_)] = M[np.ix_(lay.perm[real_], lay.perm[real_])]
-    out[~real_, ~real_] = pad
-    return out
-
-
-def _kron_left(B: NDArray[np.float64], X: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``(B kron I_N) X`` without forming the Kronecker product."""
-    return (B @ X.reshape(B.shape[0], -1)).reshape(X.shape)
-
-
-def _kron_congruence(B: NDArray[np.float64], X: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``(B kron I_N)^T X (B kron I_N)``."""
-    Y = _kron_left(B.T, X)
-    return _kron_left(B.T, np.ascontiguousarray(Y.T)).T
-
-
-class _Link:
-    """One step of the dynamics for all agents, in slot order and scaled units."""
-
-    def __init__(self, A, Q, N: int):
-        s = A.shape[0]
-        c = np.linalg.cholesky(Q)
-        cinv = solve_triangular(c, np.eye(s), lower=True)
-        W = cinv.T @ cinv
-        self.W = 0.5 * (W + W.T)
-        self.Q = Q
-        self.A = A
-        self.Ainv = np.linalg.solve(A, np.eye(s))
-        self.N = N
-        self.WJ = np.kron(self.W, np.eye(N))
-        self.QJ = np.kron(Q, np.eye(N))
-        self.weak = WEAK_LINK**-1 * float(np.linalg.eigvalsh(self.W)[0])
-
-    def forward(self, Y: NDArray[np.float64], step: int) -> NDArray[np.float64]:
-        """Information about ``x_{t+1}`` from ``Y`` about ``x_t``: ``W (Ỹ + W)^{-1} Ỹ``."""
-        Yt = _kron_congruence(self.Ainv, Y)
-        return self._through(0.5 * (Yt + Yt.T), step)
-
-    def backward(self, M: NDArray[np.float64], step: int) -> NDArray[np.float64]:
-        """Information about ``x_t`` from ``M`` about ``x_{t+1}``: ``A^T W (M + W)^{-1} M A``."""
-        P = _kron_congruence(self.A, self._through(M, step))
-        return 0.5 * (P + P.T)
-
-    def _through(self, M: NDArray[np.float64], step: int) -> NDArray[np.float64]:
-        if self.weak < float(np.max(np.diag(M), initial=0.0)):
-            return self._through_eigen(M, step)
-        c, info = lapack.dpotrf(M + self.WJ, lower=1, clean=1, overwrite_a=1)
-        if info == 0:
-            Linv, info = lapack.dtrtri(c, lower=1, overwrite_c=1)
-        if info != 0:  # M + W not positive definite: M is not PSD, the eigen path says so
-            return self._through_eigen(M, step)
-        # W (M + W)^{-1} M with (M + W)^{-1} = Linv^T Linv (triangular products: 10% faster)
-        B = blas.dtrmm(1.0, Linv, M, lower=1)
-        P = _kron_left(self.W, blas.dtrmm(1.0, Linv, B, lower=1, trans_a=1, overwrite_b=1))
-        return 0.5 * (P + P.T)
-
-    def _through_eigen(self, M: NDArray[np.float64], step: int) -> NDArray[np.float64]:
-        """``U (Lambda^{-1} + U^T Q U)^{-1} U^T`` for ``M = U Lambda U^T`` (Woodbury), with the
-        eigenvalues at round-off level (``<= CERT eps lambda_max``) taken as the zeros they are."""
-        P = np.zeros_like(M)
-        seen, lam, V = information_eigh(M, step)  # refuses a matrix that is not PSD
-        keep = lam > 0
-        if not keep.any():
-            return P
-        U, lam = V[:, keep], lam[keep]
-        K = U.T @ self.QJ[np.ix_(seen, seen)] @ U
-        K.flat[:: K.shape[0] + 1] += 1.0 / lam
-        R = np.linalg.cholesky(0.5 * (K + K.T))
-        B = solve_triangular(R, U.T, lower=True)
-        P[np.ix_(seen, seen)] = B.T @ B
-        return P
-
-
-def _step_information(G, t: int, lay: _Layout, S_J, P0_J) -> NDArray[np.float64]:
-    """``F(t) + S (+ J_0 at t = 1)`` in slot order."""
-    M = S_J.copy() if t else S_J + P0_J
-    idx = (np.arange(lay.d)[:, None] * lay.m * lay.N + np.arange(lay.N)[None, :]).ravel()
-    M[np.ix_(idx, idx)] += G[t]
-    return M
-
-
 def motion_block_bounds(
     measurement_blocks: ArrayLike,
     motion: MotionModel,
@@ -696,34 +561,38 @@ def motion_block_bounds(
     check_rtol(rtol)
     if check_input:
         check_psd_blocks(G, "measurement_blocks")
-    lay = _layout(motion, N)
+    lay = layout(motion, N)
     k = _scale(G, motion)
-    Q = _permuted(motion.Q, lay, 1.0)
+    Q = permuted(motion.Q, lay, 1.0)
     e = _balance(np.diag(Q), lay)  # x' = 2**e x: the same problem, balanced units
     up, down = e[:, None] + e[None, :], e[:, None] - e[None, :]
     with np.errstate(under="ignore"):  # exact but for entries below 2**-1022 of the largest
         G = np.ldexp(G, -k)
-        S = np.ldexp(_permuted(motion.step_information, lay, 1.0), -k - up)
-        P0 = np.ldexp(_permuted(motion.prior, lay, 0.0), -k - up)
+        S = np.ldexp(permuted(motion.step_information, lay, 1.0), -k - up)
+        P0 = np.ldexp(permuted(motion.prior, lay, 0.0), -k - up)
         Qs = np.ldexp(Q, k + up)
-        A = np.ldexp(_permuted(motion.A, lay, 1.0), down)
+        A = np.ldexp(permuted(motion.A, lay, 1.0), down)
     if not (np.all(np.isfinite(Qs)) and np.all(np.isfinite(S))):
         raise InvalidParameterError(
             "the process noise Q and the measurement information differ by more than the float "
             "range: the bounds cannot be computed in these units",
             param="motion",
         )
-    link = _Link(A, Qs, N)
-    eyeN = np.eye(N)
-    S_J, P0_J = np.kron(S, eyeN), np.kron(P0, eyeN)
+    nb = 2 * N if motion.velocities else N
+    blocks = np.arange(nb)[:, None] + (lay.m * N) * np.arange(d)[None, :]  # pseudo-agents
     parts: dict = {}
     if smoothing or causal:
-        Y = _forward(G, lay, link, S_J, P0_J)
-        if causal:
-            parts["causal"] = _marginal_bounds(Y, lay, motion, rtol, k, e, labels)
-        if smoothing:
-            _backward_in_place(Y, G, lay, link, S_J)
-            parts["full"] = _marginal_bounds(Y, lay, motion, rtol, k, e, labels)
+        raw = dict(
+            zip(
+                ("causal", "full"),
+                sweeps(
+                    G, lay, Link(A, Qs, N), S, P0, blocks, rtol, causal=causal, smoothing=smoothing
+                ),
+                strict=True,
+            )
+        )
+        for which, (cov, ok) in ((w, r) for w, r in raw.items() if r is not None):
+            parts[which] = _marginal_bounds(cov, ok, lay, motion, k, e, labels)
     fields = {}
     for which in ("full", "causal"):
         pos, vel = parts.get(which, ((None,) * 3, (None,) * 3))
@@ -736,7 +605,7 @@ def motion_block_bounds(
     return MotionBounds(agents=labels, model=motion, **fields)
 
 
-def _balance(q_diag: NDArray[np.float64], lay: _Layout) -> NDArray[np.intp]:
+def _balance(q_diag: NDArray[np.float64], lay: Layout) -> NDArray[np.intp]:
     """Per-slot powers of two ``e`` with ``2**(2 e_c) Q_cc`` near the positions' ``Q_pp``.
 
     The positions keep their unit (``e = 0``: the network blocks are used as
@@ -760,59 +629,11 @@ def _scale(G: NDArray[np.float64], motion: MotionModel) -> int:
     return 2 * (math.frexp(top)[1] // 2) if 0.0 < top < math.inf else 0
 
 
-def _forward(G, lay: _Layout, link: _Link, S_J, P0_J) -> NDArray[np.float64]:
-    T = G.shape[0]
-    Y = np.empty((T, lay.n, lay.n))
-    for t in range(T):
-        Y[t] = _step_information(G, t, lay, S_J, P0_J)
-        if t:
-            Y[t] += link.forward(Y[t - 1], t + 1)
-    return Y
-
-
-def _backward_in_place(Y, G, lay: _Layout, link: _Link, S_J) -> None:
-    """``Y_t <- Y_t + Z_t`` (the smoothed information ``J_t``), from the last step back."""
-    T = G.shape[0]
-    Z = np.zeros((lay.n, lay.n))
-    for t in range(T - 2, -1, -1):
-        M = _step_information(G, t + 1, lay, S_J, S_J * 0.0) + Z
-        Z = link.backward(M, t + 2)
-        Y[t] += Z
-
-
-def _step_marginals(Y: NDArray[np.float64], blocks: NDArray[np.intp], rtol: float):
-    """The ``blocks`` of ``Y^{-1}`` and their identifiability, by the rule of :mod:`crlb.linalg`.
-
-    The fast path of :func:`crlb.linalg.marginal_covariances`, one step at a
-    time and for the blocks asked for only: a Cholesky factor none of whose
-    pivots (those of the unit-diagonal matrix, ``L_jj^2 / Y_jj``) the rule could
-    call zero gives the blocks from ``L^{-T} L^{-1}``; any other step goes to
-    :func:`crlb.linalg.dense_inverse_blocks`. (``Y`` is symmetric by
-    construction; at ``N s = 128`` this is 2-3 times faster than either.)
-    """
-    diag = np.diag(Y)
-    if np.all(diag > 0):
-        c, info = lapack.dpotrf(Y, lower=1, clean=1)
-        if info == 0 and not uncertain_pivots(np.diag(c) ** 2 / diag).any():
-            Linv, info = lapack.dtrtri(c, lower=1, overwrite_c=1)
-            if info == 0:
-                W = Linv[:, blocks]  # Y^{-1} = Linv^T Linv: only the blocks' columns
-                cov = np.einsum("ika,ikb->kab", W, W)
-                ok = identifiable(np.diagonal(cov, axis1=1, axis2=2) * diag[blocks], rtol)
-                return cov, ok.all(axis=1)
-    return dense_inverse_blocks(Y, blocks, rtol)
-
-
-def _marginal_bounds(info, lay: _Layout, motion: MotionModel, rtol, k, e, labels):
-    """Position and velocity blocks of each step's ``info^{-1}``, back in the model's units
-    (``info`` scaled by ``2**-k``, the state by ``2**e``)."""
-    T, N, d = info.shape[0], lay.N, lay.d
-    nb = 2 * N if motion.velocities else N
-    blocks = np.arange(nb)[:, None] + (lay.m * N) * np.arange(d)[None, :]  # pseudo-agents
-    cov = np.empty((T, nb, d, d))
-    ok = np.empty((T, nb), dtype=bool)
-    for t in range(T):
-        cov[t], ok[t] = _step_marginals(info[t], blocks, rtol)
+def _marginal_bounds(cov, ok, lay: Layout, motion: MotionModel, k, e, labels):
+    """Position and velocity bounds from the blocks ``cov`` (T, pseudo-agents, d, d) of each
+    step's inverse information, back in the model's units (the information scaled by
+    ``2**-k``, the state by ``2**e``); ``inf`` where not identifiable."""
+    N, d = lay.N, lay.d
     cov[~ok] = np.inf
     ev = e[np.arange(d) * lay.m + 1] if motion.velocities else np.zeros(d, dtype=np.intp)
     with np.errstate(over="ignore"):  # checked below: a bound beyond the float range

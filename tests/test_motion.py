@@ -426,12 +426,12 @@ def test_units_do_not_matter(order):
 
 def test_weak_link_path_refuses_information_with_a_negative_diagonal():
     """The eigenvalue path of a link (weak Q against M) must not read a negative row as "unseen"."""
+    from crlb._motion_recursion import Link
     from crlb.errors import InvalidParameterError
-    from crlb.motion import _Link
 
-    link = _Link(np.eye(2), np.eye(2), 1)
+    link = Link(np.eye(2), np.eye(2), 1)
     M = np.diag([4.0, -1.0])
     with pytest.raises(InvalidParameterError, match="step t = 3 is not positive semidefinite"):
-        link._through_eigen(M, 3)
-    P = link._through_eigen(np.diag([4.0, 0.0]), 3)  # a zero row stays exactly zero
+        link.through_eigen(M, 3)
+    P = link.through_eigen(np.diag([4.0, 0.0]), 3)  # a zero row stays exactly zero
     np.testing.assert_allclose(P, np.diag([4.0 / 5.0, 0.0]), rtol=1e-15)
