@@ -47,8 +47,9 @@ from crlb.linalg import (
 WEAK_LINK = 1e-6
 
 #: Orders up to this go to LAPACK's ``dtrtri``; above, :func:`tri_inverse` splits in halves
-#: (OpenBLAS's ``dtrtri`` at order 128 runs at a third of its ``dtrmm`` speed).
-TRI_BLOCK = 64
+#: (OpenBLAS's ``dtrtri`` at order 128 runs at a third of its ``dtrmm`` speed: 110 us against
+#: 70 us by halves down to 32, one thread).
+TRI_BLOCK = 32
 
 
 @dataclass(frozen=True)
@@ -279,23 +280,51 @@ class Marginals:
 
 
 def step_information(
-    G_t: NDArray[np.float64], base: NDArray[np.float64], lay: Layout, out: NDArray[np.float64]
+    G_t: NDArray[np.float64],
+    k: int,
+    base: NDArray[np.float64],
+    lay: Layout,
+    out: NDArray[np.float64],
 ) -> NDArray[np.float64]:
-    """``out = base + F(t)``: ``base`` (``S``, plus ``J_0`` at the first step) in slot order and
-    the network's position block ``G_t`` at the position slots."""
+    """``out = base + 2**-k F(t)``: ``base`` (``S``, plus ``J_0`` at the first step) in slot
+    order and the network's position block ``G_t``, scaled, at the position slots."""
     np.copyto(out, base)
     d, m, N = lay.d, lay.m, lay.N
-    out.reshape(d, m, N, d, m, N)[:, 0, :, :, 0, :] += G_t.reshape(d, N, d, N)
+    out.reshape(d, m, N, d, m, N)[:, 0, :, :, 0, :] += np.ldexp(G_t, -k).reshape(d, N, d, N)
     return out
 
 
-def sweeps(G, lay: Layout, link: Link, S, P0, blocks, rtol, *, causal: bool, smoothing: bool):
+class PackedSymmetric:
+    """``T`` symmetric ``n x n`` matrices kept as their lower triangles (half the memory: at
+    ``N s = 128`` and ``T = 1e4`` the filtered informations take 0.66 GB instead of 1.3, and
+    fresh memory costs time to touch)."""
+
+    def __init__(self, T: int, n: int):
+        i, j = np.tril_indices(n)
+        self._lower = i * n + j  # flat index of each kept entry
+        full = np.empty((n, n), dtype=np.intp)
+        full[i, j] = full[j, i] = np.arange(i.size)
+        self._full = full.ravel()  # kept entry of each (i, j)
+        self.data = np.empty((T, i.size))
+
+    def put(self, t: int, Y: NDArray[np.float64]) -> None:
+        np.take(Y.reshape(-1), self._lower, out=self.data[t])
+
+    def get(self, t: int, out: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Matrix ``t`` into ``out`` (C order), from its lower triangle."""
+        np.take(self.data[t], self._full, out=out.reshape(-1))
+        return out
+
+
+def sweeps(G, k, lay: Layout, link: Link, S, P0, blocks, rtol, *, causal: bool, smoothing: bool):
     """The causal and full marginals of every step, in scaled units (``None`` if not asked).
 
-    Forward: ``Y_1 = F(1) + S + J_0``, ``Y_{t+1} = F(t+1) + S + forward(Y_t)`` (the
-    filtered information, the causal bound). Backward: ``Z_T = 0``, ``Z_t =
-    backward(F(t+1) + S + Z_{t+1})``, ``J_t = Y_t + Z_t`` (the full bound). The
-    ``Y_t`` are kept for the backward pass only when it runs.
+    ``G`` are the network blocks in their own units, ``2**-k G`` in the scaled
+    ones. Forward: ``Y_1 = F(1) + S + J_0``, ``Y_{t+1} = F(t+1) + S +
+    forward(Y_t)`` (the filtered information, the causal bound). Backward:
+    ``Z_T = 0``, ``Z_t = backward(F(t+1) + S + Z_{t+1})``, ``J_t = Y_t + Z_t``
+    (the full bound). The ``Y_t`` are kept (:class:`PackedSymmetric`) for the
+    backward pass only when it runs.
     """
     T, n = G.shape[0], lay.n
     base = np.zeros((n, n))
@@ -305,25 +334,29 @@ def sweeps(G, lay: Layout, link: Link, S, P0, blocks, rtol, *, causal: bool, smo
     marginals = Marginals(blocks, rtol, link.work)
     nb, d = blocks.shape
     out_c = (np.empty((T, nb, d, d)), np.empty((T, nb), dtype=bool)) if causal else None
-    Y = np.empty((T if smoothing else 2, n, n))
-    for t in range(T):
-        cur = Y[t if smoothing else t % 2]
-        step_information(G[t], base0 if t == 0 else base, lay, cur)
-        if t:
-            link.forward(Y[t - 1 if smoothing else (t - 1) % 2], t + 1, cur)
-        if causal:
-            out_c[0][t], out_c[1][t] = marginals(cur)
-    if not smoothing:
-        return out_c, None
-    out_f = (np.empty((T, nb, d, d)), np.empty((T, nb), dtype=bool))
-    if causal:  # J_T = Y_T
-        out_f[0][-1], out_f[1][-1] = out_c[0][-1], out_c[1][-1]
-    else:
-        out_f[0][-1], out_f[1][-1] = marginals(Y[-1])
-    Z, M = np.zeros((n, n)), np.empty((n, n))
-    for t in range(T - 2, -1, -1):
-        step_information(G[t + 1], base, lay, M)
-        M += Z
-        link.backward(M, t + 2, Z)
-        out_f[0][t], out_f[1][t] = marginals(Y[t], Z)
+    kept = PackedSymmetric(T, n) if smoothing else None
+    Y = np.empty((2, n, n))
+    with np.errstate(under="ignore"):  # 2**-k G: exact but for entries below 2**-1022
+        for t in range(T):
+            cur = Y[t % 2]
+            step_information(G[t], k, base0 if t == 0 else base, lay, cur)
+            if t:
+                link.forward(Y[(t - 1) % 2], t + 1, cur)
+            if causal:
+                out_c[0][t], out_c[1][t] = marginals(cur)
+            if smoothing:
+                kept.put(t, cur)
+        if not smoothing:
+            return out_c, None
+        out_f = (np.empty((T, nb, d, d)), np.empty((T, nb), dtype=bool))
+        if causal:  # J_T = Y_T
+            out_f[0][-1], out_f[1][-1] = out_c[0][-1], out_c[1][-1]
+        else:
+            out_f[0][-1], out_f[1][-1] = marginals(Y[(T - 1) % 2])
+        Z, M = np.zeros((n, n)), np.empty((n, n))
+        for t in range(T - 2, -1, -1):
+            step_information(G[t + 1], k, base, lay, M)
+            M += Z
+            link.backward(M, t + 2, Z)
+            out_f[0][t], out_f[1][t] = marginals(kept.get(t, M), Z)
     return out_c, out_f

@@ -567,7 +567,6 @@ def motion_block_bounds(
     e = _balance(np.diag(Q), lay)  # x' = 2**e x: the same problem, balanced units
     up, down = e[:, None] + e[None, :], e[:, None] - e[None, :]
     with np.errstate(under="ignore"):  # exact but for entries below 2**-1022 of the largest
-        G = np.ldexp(G, -k)
         S = np.ldexp(permuted(motion.step_information, lay, 1.0), -k - up)
         P0 = np.ldexp(permuted(motion.prior, lay, 0.0), -k - up)
         Qs = np.ldexp(Q, k + up)
@@ -586,7 +585,16 @@ def motion_block_bounds(
             zip(
                 ("causal", "full"),
                 sweeps(
-                    G, lay, Link(A, Qs, N), S, P0, blocks, rtol, causal=causal, smoothing=smoothing
+                    G,
+                    k,
+                    lay,
+                    Link(A, Qs, N),
+                    S,
+                    P0,
+                    blocks,
+                    rtol,
+                    causal=causal,
+                    smoothing=smoothing,
                 ),
                 strict=True,
             )
@@ -623,7 +631,7 @@ def _balance(q_diag: NDArray[np.float64], lay: Layout) -> NDArray[np.intp]:
 
 def _scale(G: NDArray[np.float64], motion: MotionModel) -> int:
     """An even ``k`` with the largest information ``2**-k`` in [0.25, 1) (as in crlb.mobile)."""
-    top = float(np.max(np.abs(G)))
+    top = max(float(G.max()), -float(G.min()))  # max |G| without a copy of G
     if top == 0.0:
         top = float(np.max(np.abs(np.linalg.inv(motion.Q))))
     return 2 * (math.frexp(top)[1] // 2) if 0.0 < top < math.inf else 0
