@@ -16,9 +16,10 @@ difference of the two results (positions and velocities).
 
 Part 2, T = 1e3 and 1e4: the recursions alone, both bounds, wall and CPU
 time and the peak resident memory of a fresh process at T = 1e4 (the target:
-under 20 s). One BLAS thread (set before numpy loads, as in
-``bench_scaling.py``): a 2-core machine shared with other jobs gains nothing
-from threads at n = 128. Wall times grow with the machine's load (printed).
+under 20 s of CPU time, printed as met or MISSED), and the CPU time per step.
+One BLAS thread, forced before numpy loads whatever the environment says (a
+2-core machine shared with other jobs gains nothing from threads at n = 128).
+Wall times grow with the machine's load (printed); so, less, do CPU times.
 
 Run ``python benchmarks/bench_motion.py`` (3-6 minutes on 2 shared cores),
 ``--quick`` (about 30 s) or ``--no-dense`` (part 2 only).
@@ -35,8 +36,10 @@ import sys
 import time
 from pathlib import Path
 
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
+# One BLAS thread, whatever the caller's environment says (the target is about one core's CPU
+# time); set before numpy loads, and inherited by the T = 1e4 child process.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ[_var] = "1"
 
 import numpy as np  # noqa: E402
 
@@ -195,13 +198,21 @@ def _part2(big_T: tuple[int, int], quick: bool) -> None:
     big = json.loads(out.stdout.strip().splitlines()[-1])
     slope = math.log(big["cpu_seconds"] / cpu_small) / math.log(big_T[1] / big_T[0])
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan
-    print(f"T = {big_T[0]:>6}: {t_small:8.3f} s wall, {cpu_small:8.3f} s CPU (best of 2)")
+    print(
+        f"T = {big_T[0]:>6}: {t_small:8.3f} s wall, {cpu_small:8.3f} s CPU (best of 2), "
+        f"{cpu_small / big_T[0] * 1e3:.3f} ms CPU per step"
+    )
     print(
         f"T = {big_T[1]:>6}: {big['seconds']:8.3f} s wall, {big['cpu_seconds']:8.3f} s CPU, "
+        f"{big['cpu_seconds'] / big_T[1] * 1e3:.3f} ms CPU per step, "
         f"peak RSS {big['peak_bytes'] / 2**30:.2f} GiB (fresh process, with the input blocks)"
     )
     print(f"slope of log CPU time vs log T: {slope:.3f} (1 = linear)")
-    print(f"load average: {load:.2f} on {os.cpu_count()} CPUs (wall times grow with it)")
+    threads = os.environ["OPENBLAS_NUM_THREADS"]
+    print(
+        f"load average: {load:.2f} on {os.cpu_count()} CPUs (wall times grow with it); "
+        f"OPENBLAS_NUM_THREADS={threads}"
+    )
     if not quick:
         ok = big["cpu_seconds"] < 20
         print(f"target: T = 1e4, both bounds < 20 s (CPU): {'met' if ok else 'MISSED'}")
