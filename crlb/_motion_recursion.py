@@ -149,8 +149,9 @@ class Link:
     """One step of the dynamics for all agents, in slot order and scaled units.
 
     :meth:`through` returns ``H`` with ``H + H^T`` the link's information
-    (half of it, transposed: the symmetric part comes for free when it is
-    added); it lives in the :class:`Workspace`, valid until the next call.
+    (half of it, transposed: ``H + H^T`` is the exactly symmetric part at the
+    cost of one addition); ``H`` lives in the :class:`Workspace`, valid until
+    the next call.
     """
 
     def __init__(self, A, Q, N: int, work: Workspace | None = None):
@@ -190,7 +191,7 @@ class Link:
         np.add(M, M.T, out=out)
 
     def through(self, M: NDArray[np.float64], step: int) -> NDArray[np.float64]:
-        """``H`` with ``H + H^T = W (M + W)^{-1} M + (...)^T``, for a C-ordered ``M``
+        """``H`` with ``H + H^T`` the symmetric part of ``W (M + W)^{-1} M``, for a C-ordered ``M``
         (overwritten, or left to the eigenvalue path)."""
         if self.weak < float(np.max(np.diagonal(M), initial=0.0)):
             return 0.5 * self.through_eigen(M, step)
