@@ -45,8 +45,12 @@ Bounds
     ``J_t = Y_t + Z_t`` and ``J_t^{-1} = [F^{-1}]_{tt}``. Where the link is
     far weaker than the information it carries (``lambda_min(W) <
     WEAK_LINK max M_ii``) the pass goes through the eigenvalues of ``M``, as in
-    :mod:`crlb.linalg`. Cost ``O(T (N s)^3)``, memory ``O(T (N s)^2)`` (the
-    filtered informations are kept for the smoother).
+    :mod:`crlb.linalg`. Cost ``O(T (N s)^3)``: per step two links and two
+    marginals, each one Cholesky factor, its triangular inverse and (links)
+    two triangular products; every product with ``A``, ``W`` or ``S`` (``X
+    kron I_N``) is ``O((N s)^2 s)``. Memory ``O(T (N s)^2)``: the filtered
+    informations, as lower triangles, are kept for the smoother. The
+    recursions live in ``crlb._motion_recursion``.
 
 Presets
     :func:`random_walk` (the paper's INS, the bound of :mod:`crlb.mobile`
