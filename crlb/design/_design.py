@@ -5,9 +5,11 @@ in an ``L x L`` square, radius R, the LOS/NLOS noise, the LOS fraction
 ``alpha``) and a target RMSE; :func:`design` answers with the smallest
 number of randomly placed anchors ``M`` that meets it, computed two ways:
 
-1. **the anchor scaling law** (Theorem 2): new anchors add on average
-   ``(rho M / 2) I`` to ``F_G``, so the bound is read off the eigenvalues of
-   the agents' own ``F_G`` (fast; a bisection over M);
+1. **the anchor scaling law**: new anchors add on average ``M D`` to the
+   agents' own ``F_G`` (``D = blockdiag(Phi_k)`` for the law that holds in
+   the field, ``(rho / 2) I`` for Theorem 2), so the bound is read off the
+   blocks of ``(F_G + M D)^{-1}`` (fast: the pencil or selected inversion,
+   :mod:`crlb.design._lawroute`; a secant search over M);
 2. **exact bounds on random deployments**: a Monte Carlo over deployments
    through :func:`crlb.sweep.run_sweep`; the answer is the smallest M whose
    *upper* confidence limit meets the target.
@@ -36,6 +38,7 @@ in :func:`search_many`.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 from typing import Any
@@ -51,9 +54,10 @@ from crlb.sweep import task as sweep_task
 from ._budget import EvaluationBudget, check_law, deployment_cost, evaluation_cost, exact_limit
 from ._curves import DesignCurve, _Rows
 from ._feasibility import ExactSearch, bracket, feasibility
+from ._lawroute import LawRoute, pencil_bytes, sparse_geometry
 from ._problem import DesignProblem, parse_statistic
 from ._result import DesignResult
-from ._search import search_many
+from ._search import search_many, smallest_below
 from ._statistics import _check_replicates
 
 __all__ = ["design", "design_task", "exact_curve", "law_curve"]
@@ -155,17 +159,18 @@ design_task.sweep_parameters = (  # type: ignore[attr-defined]
 
 
 class _Law:
-    """A scaling law on base agent deployments: per-agent MSE at any M from one factorization.
+    """A scaling law on base agent deployments: per-agent MSE at any M, exact and cheap.
 
-    ``paper=True``: Theorem 2, ``F_G + (rho M / 2) I``; agent k's MSE is
-    ``sum_i (V_{k,i}^2 + V_{N+k,i}^2) / (lambda_i + rho M / 2)`` for
-    ``F_G = V diag(lambda) V^T``. Default: the law that holds in the field
-    (:func:`crlb.scaling.bounded_anchor_law`), ``F_G + M D`` with ``D`` the
-    agents' own expected information per anchor
+    ``paper=True``: Theorem 2, ``F_G + (rho M / 2) I``. Default: the law that
+    holds in the field (:func:`crlb.scaling.bounded_anchor_law`), ``F_G + M D``
+    with ``D`` the agents' own expected information per anchor
     (:func:`crlb.scaling.anchor_coverage`: fewer anchors, from fewer
     directions, near the boundary), each agent's MSE raised by its
     second-order Jensen term (:meth:`correction`): the exact bound is random
     with the anchors, and its mean is above the bound of the mean information.
+    Each base deployment's blocks of ``(F_G + M D)^{-1}`` come from a
+    :class:`~crlb.design._lawroute.LawRoute` (the pencil for small N, selected
+    inversion of the sparse ``F_G + M D`` for large N); every M is computed once.
     """
 
     def __init__(
@@ -177,32 +182,34 @@ class _Law:
         *,
         paper: bool = False,
     ) -> None:
-        from crlb.scaling import Field, anchor_coverage, jensen_terms, law_spectrum
+        from crlb.scaling import Field, anchor_coverage, jensen_terms
         from crlb.sweep import unit_seed
 
         n_base = 1 if problem.agent_positions else n_base
-        check_law(problem, n_base, _budget(budget))  # before any dense matrix is allocated
+        check_law(problem, n_base, _budget(budget))  # before any matrix is allocated
+        self.statistic, self.reliability = problem.statistic, problem.reliability
         self.rho, self.rho_how = problem.rho_value()
         self.paper = paper
         params = {**_task_points(problem), "n_anchors": 0}
-        N = problem.n_agents
         field = Field.torus(problem.size) if problem.torus else Field.square(problem.size)
-        self.F, self.lam, self.W, self.spectra, self.jensen = [], [], [], [], []
+        # the dense pencil only where n_base of them fit the memory budget
+        dense_ok = n_base * pencil_bytes(problem.n_agents) <= _budget(budget).memory
+        self.F, self.routes, self.jensen = [], [], []
+        self.cache: dict[int, NDArray[np.float64]] = {}
         for r in range(n_base):
             # the agents of Monte Carlo replicate r (common random numbers)
             rng = np.random.default_rng(unit_seed(params, r, seed=seed, common_random_numbers=True))
             agents = _draw_agents(params, rng)
-            F = _base_geometry(params, agents, np.zeros((0, 2)))
+            F = _sparse_base_geometry(params, agents)
             self.F.append(F)
             if paper:
-                lam, V = np.linalg.eigh(F)
-                self.lam.append(np.maximum(lam, 0.0))  # round-off below 0 on the null space
-                self.W.append(V[:N] ** 2 + V[N:] ** 2)
+                self.routes.append(LawRoute(F, 0.5 * self.rho, pencil=dense_ok, share=n_base))
                 continue
             D = anchor_coverage(agents, problem.radius, field)
-            self.spectra.append(law_spectrum(F, D))
+            self.routes.append(LawRoute(F, D, pencil=dense_ok, share=n_base))
             q, tr_inv = jensen_terms(agents, problem.radius, field)
-            d = np.diag(F)
+            d = F.diagonal()
+            N = agents.shape[0]
             # J_k, tr Phi_k, tr F_G,kk (agent k's own information before the anchors)
             self.jensen.append((q / tr_inv, np.trace(D, axis1=1, axis2=2), d[:N] + d[N:]))
         self.n_base = n_base
@@ -225,24 +232,53 @@ class _Law:
         return np.stack(out)
 
     def mse(self, m: int) -> NDArray[np.float64]:
-        """(n_base, N) per-agent MSE at g = 1 with m new anchors."""
+        """(n_base, N) per-agent MSE at g = 1 with m new anchors (computed once per m)."""
+        m = int(m)
+        if m not in self.cache:
+            self.cache[m] = self._mse(m)
+        return self.cache[m]
+
+    def _mse(self, m: int) -> NDArray[np.float64]:
         if m == 0:  # no new anchors: the exact bound of the base network
-            return np.stack(
-                [
-                    np.trace(position_bounds(F, allow_singular=True).covariance, axis1=1, axis2=2)
-                    for F in self.F
-                ]
-            )
-        if self.paper:
-            c = 0.5 * self.rho * m
-            return np.stack([W @ (1.0 / (lam + c)) for W, lam in zip(self.W, self.lam)])
-        law = np.stack([s.agent_mse([m])[0] for s in self.spectra])
-        return law * (1.0 + self.correction(m))
+            return np.stack([_base_bound(F) for F in self.F])
+        law = np.stack([route.mse(m) for route in self.routes])
+        return law if self.paper else law * (1.0 + self.correction(m))
+
+    def start(self, target: float, lo: int, hi: int) -> int:
+        """A first guess of the law's answer for ``target`` (g = 1 units): the M at which the
+        anchors alone, ``(M D_k)^{-1}``, would meet it (the agents' own links only help)."""
+        from ._statistics import deployment_statistic
+
+        alone = np.stack([route.alone for route in self.routes])  # tr D_k^{-1} (M = 1)
+        s = deployment_statistic(alone, self.statistic)
+        value = float(np.quantile(s, self.reliability))
+        if not np.isfinite(value) or value <= 0:
+            return max(lo, 1)
+        return int(min(max(math.ceil((value / target) ** 2), lo, 1), hi))
+
+    def per_m_cost(self) -> float:
+        """Estimated seconds of one core of one more M on every base deployment."""
+        return float(sum(route.next_cost() for route in self.routes))
 
     def trace(self, m: ArrayLike) -> NDArray[np.float64]:
         """(n_base, len(m)) the law's trace at g = 1 (valid for m > 0)."""
         ms = np.atleast_1d(np.asarray(m, dtype=int))
         return np.stack([self.mse(int(k)).sum(axis=1) for k in ms], axis=1)
+
+
+def _sparse_base_geometry(params: dict, agents: NDArray[np.float64]):
+    """Sparse F_G of the agents and the existing anchors (:func:`sparse_geometry`)."""
+    torus = params["size"] if params["torus"] else None
+    return sparse_geometry(agents, _existing(params), params["radius"], torus)
+
+
+def _base_bound(F) -> NDArray[np.float64]:
+    """Per-agent ``tr [F^{-1}]_kk`` of a sparse F_G, inf where not identifiable."""
+    from crlb.linalg import inverse_diagonal_blocks
+
+    N = F.shape[0] // 2
+    cov, ok = inverse_diagonal_blocks(F, np.stack([np.arange(N), np.arange(N) + N], axis=1))
+    return np.where(ok, cov[:, 0, 0] + cov[:, 1, 1], np.inf)
 
 
 class _Exact:
@@ -328,7 +364,7 @@ def law_curve(
     seed : int
         Root seed (the same deployments as :func:`exact_curve`'s).
     budget : EvaluationBudget, optional
-        What the base deployments' eigendecompositions may cost (default
+        What the law on the base deployments may cost (default
         :class:`EvaluationBudget`).
 
     Returns
@@ -473,11 +509,14 @@ def design(
 
     Notes
     -----
-    Law: for each base deployment with ``F_G = V diag(lambda) V^T`` the law
-    gives agent k the MSE
-    :math:`\\frac1g \\sum_i (V_{ki}^2 + V_{N+k,i}^2)/(\\lambda_i + \\rho M/2)`,
-    which sums over agents to Theorem 2's trace and falls with M; the design
-    statistic over the base deployments is bisected in M.
+    Law: for each base deployment the law gives agent k the MSE
+    ``tr [(F_G + M D)^{-1}]_kk / g`` (times its Jensen term), with Theorem 2's
+    ``D = (rho / 2) I`` beside it for comparison; the blocks come from the
+    pencil (small N) or from selected inversion of the sparse ``F_G + M D``
+    (large N), :mod:`crlb.design._lawroute`. The design statistic over the
+    base deployments falls with M and is searched by secants in
+    ``log M``-``log value`` (:func:`crlb.design._search.smallest_below`: the
+    M bisection would find, in about 6 evaluations).
 
     Exact: per-agent bounds of ``replicates`` random deployments per M
     (:func:`design_task` through :func:`crlb.sweep.run_sweep` with common
@@ -525,15 +564,10 @@ def design(
 
     law = _Law(p, n_base, seed, budget)
     law_rows = _Rows(p, law.mse)
-    starts = [max(lo_m, 1)] * len(targets)
-    law_ans = search_many(
-        [_meets(law_rows, tg, "value") for tg in targets], starts, lo_m, p.max_anchors
-    )
+    law_ans = _law_answers(law, law_rows, targets, lo_m, p.max_anchors)
     paper = _Law(p, n_base, seed, budget, paper=True)  # Theorem 2, for comparison
     paper_rows = _Rows(p, paper.mse)
-    paper_ans = search_many(
-        [_meets(paper_rows, tg, "value") for tg in targets], starts, lo_m, p.max_anchors
-    )
+    paper_ans = _law_answers(paper, paper_rows, targets, lo_m, p.max_anchors)
     notes = tuple(_law_note(p, law, m) for m in law_ans)
     none = (None,) * len(gs)
     exact_rows, (ex_ans, ex_point, ex_lower) = None, (none, none, none)
@@ -545,8 +579,8 @@ def design(
                 exact_rows, ex, targets, law_ans, extra, lo_m, search.top
             )
         search = replace(search, spent=ex.spent, cut=ex.exhausted)
-    _extend_law_curve(p, law_rows, [*law_ans, *ex_ans], exact_rows, lo_m)
-    _extend_law_curve(p, paper_rows, [*paper_ans, *ex_ans], exact_rows, lo_m)
+    _extend_law_curve(p, law_rows, [*law_ans, *ex_ans], exact_rows, lo_m, law.per_m_cost())
+    _extend_law_curve(p, paper_rows, [*paper_ans, *ex_ans], exact_rows, lo_m, paper.per_m_cost())
     feasible, reason, per_ok, alpha_min = feasibility(
         p, gs, ex_ans if run_exact else law_ans, law_rows, exact_rows, search
     )
@@ -642,6 +676,16 @@ def _run_exact(method: str) -> bool:
     return method == "both"
 
 
+def _law_answers(law: _Law, rows: _Rows, targets, lo: int, hi: int) -> list[int | None]:
+    """Per target, the smallest M in ``[lo, hi]`` whose law statistic meets it: the law's
+    statistic falls with M like a power, so :func:`smallest_below` needs a handful of M
+    (from :meth:`_Law.start`; the answer does not depend on where it starts)."""
+    return [
+        smallest_below(lambda m: rows(m)["value"], tg, lo, hi, law.start(tg, lo, hi))
+        for tg in targets
+    ]
+
+
 def _meets(rows: _Rows, target: float, level: str) -> Callable[[int], bool]:
     """The predicate "the ``level`` of the statistic at M meets ``target``" (g = 1 units)."""
     return lambda m: rows(m)[level] <= target
@@ -706,18 +750,31 @@ def _check_evaluable(
         )
 
 
+#: Estimated seconds of one core that the plot grid of one law may cost (beyond the M that
+#: the searches evaluated); the grid is thinned from 120 M to at least PLOT_MIN_POINTS when
+#: each M costs more (selected inversions, large N).
+PLOT_SECONDS = 0.25
+PLOT_MIN_POINTS = 8
+
+
 def _extend_law_curve(
     p: DesignProblem,
     law_rows: _Rows,
     answers: Sequence[int | None],
     exact_rows: _Rows | None,
     lo: int,
+    per_m: float = 0.0,
 ) -> None:
     """The law's curve for plots: every M evaluated exactly, and a grid up to twice the
-    largest answer."""
+    largest answer: M = lo..60 and 60 M spaced geometrically, or, when that would cost
+    more than PLOT_SECONDS at ``per_m`` seconds per M, fewer M spaced geometrically."""
     found = [m for m in answers if m is not None]
     evaluated = list(exact_rows.rows) if exact_rows is not None else []
     top = min(p.max_anchors, max([2 * max(found, default=10), *evaluated, 10]))
-    grid = np.r_[np.arange(lo, min(top, 60) + 1), np.geomspace(max(lo, 1), top, 60).round()]
+    if 120 * per_m <= PLOT_SECONDS:
+        grid = np.r_[np.arange(lo, min(top, 60) + 1), np.geomspace(max(lo, 1), top, 60).round()]
+    else:
+        n = max(PLOT_MIN_POINTS, int(PLOT_SECONDS / per_m))
+        grid = np.geomspace(max(lo, 1), top, n).round()
     for m in (*np.unique(grid).astype(int), *evaluated):
         law_rows(int(m))

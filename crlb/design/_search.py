@@ -9,10 +9,11 @@ evaluations can be one parallel Monte Carlo sweep.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
-__all__ = ["search_many", "smallest_meeting"]
+__all__ = ["search_many", "smallest_below", "smallest_meeting"]
 
 
 def _search(lo: int, hi: int, start: int):
@@ -131,3 +132,92 @@ def smallest_meeting(pred: Callable[[int], bool], lo: int, hi: int, start: int) 
     8
     """
     return search_many([pred], [start], lo, hi)[0]
+
+
+def smallest_below(
+    value: Callable[[int], float], target: float, lo: int, hi: int, start: int
+) -> int | None:
+    r"""Smallest integer M in [lo, hi] with ``value(M) <= target``, for a non-increasing value.
+
+    The same answer as :func:`smallest_meeting` on the predicate ``value(M) <=
+    target`` (both return the M where it changes), in fewer evaluations when
+    ``value`` is smooth: the next M is where the line through the two points
+    evaluated last, in ``log M``-``log value``, meets the target (a scaling
+    law falls like a power of M; from a single point, the law ``value ~
+    M^{-1/2}`` of an RMSE), kept strictly inside the bracket of M known to
+    fail and to meet, so that near the answer it tests the neighbours; after
+    :data:`SECANT_STEPS` steps it bisects in ``log M``. Where ``value`` is
+    infinite or not positive it gallops (doubling) or bisects.
+
+    Parameters
+    ----------
+    value : callable
+        Non-increasing function of the integer M (may be ``inf``).
+    target : float
+        Level to meet (> 0).
+    lo, hi : int
+        The range of M searched.
+    start : int
+        A first guess.
+
+    Returns
+    -------
+    int or None
+        None if ``value(hi) > target``.
+
+    Examples
+    --------
+    >>> calls = []
+    >>> def rmse(m):
+    ...     calls.append(m)
+    ...     return 30.0 / m**0.5
+    >>> smallest_below(rmse, 1.0, 1, 10**6, 1), len(calls)   # 900 in 3 evaluations
+    (900, 3)
+    >>> smallest_meeting(lambda m: rmse(m) <= 1.0, 1, 10**6, 1)   # bisection: the same M
+    900
+    """
+    bad, good = lo - 1, hi + 1  # value(bad) > target (or bad < lo), value(good) <= target
+    seen: list[tuple[int, float]] = []
+    m = min(max(int(start), lo), hi)
+    while True:
+        v = float(value(m))
+        seen.append((m, v))
+        if v <= target:
+            good = m
+        else:
+            bad = m
+        if good - bad <= 1:
+            return good if good <= hi else None
+        m = _next_point(seen, bad, good, target, lo, hi)
+
+
+#: Secant steps before :func:`smallest_below` falls back to bisection (in log M).
+SECANT_STEPS = 10
+
+
+def _next_point(seen, bad, good, target, lo, hi) -> int:
+    """The next M strictly inside (bad, good), see :func:`smallest_below`."""
+    (m1, v1), (m2, v2) = seen[-2] if len(seen) > 1 else (0, math.nan), seen[-1]
+    if len(seen) > SECANT_STEPS and bad >= lo and good <= hi:
+        guess = math.sqrt(max(bad, 0.5) * good)  # the safeguard: bisect
+    elif len(seen) > 1 and _usable(m1, v1) and _usable(m2, v2) and v1 != v2:
+        guess = _log_secant(m1, v1, m2, v2, target)
+    elif _usable(m2, v2):
+        guess = m2 * (v2 / target) ** 2  # an RMSE ~ M^{-1/2}
+    elif good > hi:
+        guess = 2.0 * bad + 1.0  # gallop
+    else:
+        guess = 0.5 * (bad + good)
+    g = math.ceil(guess) if math.isfinite(guess) else (bad + good) // 2
+    return int(min(max(g, bad + 1, lo), good - 1, hi))
+
+
+def _usable(m, v) -> bool:
+    return m > 0 and 0 < v < math.inf
+
+
+def _log_secant(m1, v1, m2, v2, target) -> float:
+    """Where the line through (log m, log v) of the two points meets log target."""
+    x1, x2 = math.log(m1), math.log(m2)
+    y1, y2, yt = math.log(v1), math.log(v2), math.log(target)
+    return math.exp(min(x1 + (yt - y1) * (x2 - x1) / (y2 - y1), 700.0))  # capped: no overflow
