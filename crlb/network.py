@@ -628,7 +628,7 @@ def _information(n, key: str, value, dim: int, anchor: bool) -> NDArray[np.float
     except InvalidNetworkError as exc:
         raise InvalidNetworkError(f"node {n!r}: {exc}", node=n, param=key) from None
     if isinstance(v, float):
-        C = np.eye(dim) * (v * v)
+        C = np.diag(np.full(dim, v * v))  # an overflow to inf is refused below with the reason
         if v == 0.0 and anchor:
             return None
     else:
@@ -643,9 +643,17 @@ def _information(n, key: str, value, dim: int, anchor: bool) -> NDArray[np.float
         if anchor and not C.any():
             return None
     what = "an exact anchor" if anchor else "anchor=True for a known position"
+    if not np.all(np.isfinite(C)):
+        raise InvalidNetworkError(
+            f"node {n!r}: {key!r} = {value!r:.80}: its variance exceeds the float range "
+            f"(1.8e308 m^2): express lengths in a larger unit",
+            node=n,
+            param=key,
+        )
     try:
-        L = np.linalg.cholesky(C)
-        info = np.linalg.inv(L).T @ np.linalg.inv(L)
+        with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
+            L = np.linalg.cholesky(C)
+            info = np.linalg.inv(L).T @ np.linalg.inv(L)
         ok = bool(np.all(np.isfinite(info))) and np.all(np.linalg.eigvalsh(C) > 0)
     except np.linalg.LinAlgError:
         ok = False

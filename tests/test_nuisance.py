@@ -432,3 +432,22 @@ def test_pseudorange_between_exact_anchors_is_refused_even_though_dropped():
     G.add_edge("a", "b", modality="pseudorange")
     with pytest.raises(InvalidNetworkError, match="two anchors"):
         fisher_matrix(G, Gaussian(1.0))
+
+
+@pytest.mark.parametrize(
+    ("value", "match"),
+    [(1e200, "exceeds the float range"), (1e-160, "too small to invert")],
+)
+def test_graph_pos_sigma_beyond_the_float_range_is_refused_without_warnings(value, match):
+    # the variance 1e400 overflows and 1e-320 has no finite inverse: both must be refused
+    # with the reason (RuntimeWarnings are errors in the suite), as the array route does
+    G = nx.Graph()
+    G.add_node("a", pos=(0.0, 0.0), anchor=True, pos_sigma=value)
+    G.add_node("b", pos=(0.0, 50.0), anchor=True)
+    G.add_node("c", pos=(50.0, 0.0), anchor=True)
+    G.add_node("u", pos=(20.0, 20.0))
+    G.add_edges_from([("u", "a"), ("u", "b"), ("u", "c")], link_class="r")
+    with pytest.raises(InvalidNetworkError, match=match) as err:
+        network_bounds(G, {"r": Gaussian(1.0)})
+    assert err.value.node == "a"
+    assert err.value.param == "pos_sigma"
