@@ -322,7 +322,7 @@ def extract_links(
     modalities : dict, optional
         Extra or replacement measurement models.
     nuisance : bool
-        Read ``pos_sigma`` and ``prior_sigma`` (graphs only): anchors with a
+        Read ``pos_sigma`` and ``prior_sigma``: anchors with a
         ``pos_sigma`` become position parameters after the agents
         (``Links.n_uncertain``), and ``Links.prior`` holds the priors'
         information. False (default): every anchor is exact and priors are
@@ -340,7 +340,7 @@ def extract_links(
     from .arrays import ArrayNetwork  # the array network builds on this module
 
     if isinstance(G, ArrayNetwork):
-        return G.links(modalities)
+        return G.links(modalities, nuisance=nuisance)
     if not isinstance(G, nx.Graph):
         raise InvalidNetworkError(
             f"expected a networkx graph or a crlb.ArrayNetwork, got {type(G).__name__}"
@@ -628,7 +628,7 @@ def _information(n, key: str, value, dim: int, anchor: bool) -> NDArray[np.float
     except InvalidNetworkError as exc:
         raise InvalidNetworkError(f"node {n!r}: {exc}", node=n, param=key) from None
     if isinstance(v, float):
-        C = np.eye(dim) * (v * v)
+        C = np.diag(np.full(dim, v * v))  # an overflow to inf is refused below with the reason
         if v == 0.0 and anchor:
             return None
     else:
@@ -643,9 +643,17 @@ def _information(n, key: str, value, dim: int, anchor: bool) -> NDArray[np.float
         if anchor and not C.any():
             return None
     what = "an exact anchor" if anchor else "anchor=True for a known position"
+    if not np.all(np.isfinite(C)):
+        raise InvalidNetworkError(
+            f"node {n!r}: {key!r} = {value!r:.80}: its variance exceeds the float range "
+            f"(1.8e308 m^2): express lengths in a larger unit",
+            node=n,
+            param=key,
+        )
     try:
-        L = np.linalg.cholesky(C)
-        info = np.linalg.inv(L).T @ np.linalg.inv(L)
+        with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
+            L = np.linalg.cholesky(C)
+            info = np.linalg.inv(L).T @ np.linalg.inv(L)
         ok = bool(np.all(np.isfinite(info))) and np.all(np.linalg.eigvalsh(C) > 0)
     except np.linalg.LinAlgError:
         ok = False
