@@ -59,8 +59,8 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import log_ndtr
 
+from ._lib.special import log_ndtr
 from .errors import InvalidParameterError
 
 __all__ = ["level_probabilities", "quantized_information"]

@@ -41,8 +41,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import erfcx, expit, log_ndtr, logit
 
+from crlb._lib.special import erfcx, expit, log_ndtr, logit
 from crlb.errors import InvalidParameterError
 
 from ._base import NoiseModel

@@ -52,8 +52,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import erfcx, log_ndtr
 
+from crlb._lib.special import erfcx, log_ndtr
 from crlb._lib.typing import SeedLike, ShapeLike
 from crlb._lib.validate import fraction, real
 from crlb.errors import InvalidParameterError, NoScipyEquivalentError
