@@ -34,7 +34,8 @@ argument of :func:`crlb.fisher_matrix` is not used for them, and scaling a
 network changes their information in a way no ``g`` reproduces.
 
 Numerics: each level is computed in log space from
-:func:`scipy.special.log_ndtr`, on the side of the distribution where its
+``log_ndtr`` (``log Phi``, numpy-only, equal to :func:`scipy.special.log_ndtr`
+to a few ulp), on the side of the distribution where its
 probability is not a difference of two numbers near 1; a level whose
 probability underflows contributes 0 (never ``nan``), and so does a level
 that cannot occur (both bounds infinite, the padding of
