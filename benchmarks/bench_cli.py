@@ -127,6 +127,8 @@ def main(argv: list[str] | None = None) -> None:
     print(
         f"python {sys.version.split()[0]}, crlb {crlb.__version__}, {os.cpu_count()} CPUs, "
         f"load average {os.getloadavg()[0]:.1f}, best of {repeat} fresh processes"
+        # without a bytecode cache every process compiles crlb's sources again (+0.04 s on crlb g)
+        + (", no .pyc cache (PYTHONDONTWRITEBYTECODE)" if sys.flags.dont_write_bytecode else "")
     )
     with tempfile.TemporaryDirectory() as folder:
         files = networks(Path(folder))

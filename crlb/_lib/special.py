@@ -6,10 +6,11 @@ array-API layer with it), more than the whole of ``crlb g`` may take (issue
 vectorized over numpy arrays, with the same values as :mod:`scipy.special` to
 a few units in the last place:
 
-* :func:`erfcx` -- ``exp(x^2) erfc(x)`` for every real ``x``: for ``x >= 0`` a
-  Taylor series near 0, piecewise polynomials on 16 pieces of each binade up
-  to 64 (tables in ``crlb._lib.special_coeffs``, generated from mpmath
-  by ``tools/gen_special_coeffs.py``) and a continued fraction beyond; for
+* :func:`erfcx` -- ``exp(x^2) erfc(x)`` for every real ``x``: for ``x >= 0``
+  degree-9 polynomials on ``[0, 1/16)`` and on 16 pieces of each binade up to
+  64 (one table, ``crlb._lib.special_coeffs``, generated from mpmath by
+  ``tools/gen_special_coeffs.py``; one gather and one Horner pass for the whole
+  array) and a continued fraction beyond; for
   ``x < 0`` the reflection ``2 exp(x^2) - erfcx(-x)`` with ``x^2`` carried
   exactly as a sum of two floats (so the relative error does not grow like
   ``x^2 eps``); ``inf`` below ``x = -26.63``, where it exceeds the float range.
@@ -19,10 +20,11 @@ a few units in the last place:
   ``x >= 0`` (``exp`` again of an exact ``x^2``).
 * :func:`expit` and :func:`logit` -- the logistic function and its inverse.
 
-Accuracy (tests/lib/test_special.py, against mpmath at 40 digits on a grid
-of ``x`` in ``[-40, 1e8]`` and against scipy): relative error at most 4e-16 for
-``erfcx`` and 6e-16 for ``log_ndtr`` wherever the result is a normal float; nan
-stays nan.
+Accuracy (tests/lib/test_special.py, against mpmath at 40 digits on dense
+grids of ``x`` in ``[-26.6, 1e300]`` and ``[-1e150, 37.5]``, and against
+scipy): relative error at most 4.5e-16 (2 ulp) for ``erfcx`` and 6.7e-16
+(3 ulp) for ``log_ndtr`` wherever the result is a normal float (scipy 1.17
+errs up to 3.6e-15 and 2.4e-13 there); nan stays nan.
 
 >>> import numpy as np
 >>> from crlb._lib.special import erfcx, log_ndtr
@@ -43,8 +45,8 @@ from . import special_coeffs as _c
 
 __all__ = ["erfcx", "expit", "log_ndtr", "logit"]
 
-_TAYLOR = np.array(_c.TAYLOR[::-1])  # highest degree first, for Horner
-_TABLE_T = np.ascontiguousarray(np.array(_c.TABLE).T)  # one row per power of t
+_TABLE = np.array(_c.TABLE)  # one row per piece, t^0 first
+_ZERO_ROW = len(_c.TABLE) - 1  # the piece [0, 2^FIRST_EXPONENT)
 _TABLE_START = 2.0**_c.FIRST_EXPONENT
 _TABLE_END = 2.0 ** (_c.LAST_EXPONENT + 1)
 _INV_SQRT_PI = 1.0 / math.sqrt(math.pi)
@@ -80,57 +82,55 @@ def _square(x: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.flo
 
 def _erfcx_nonneg(x: NDArray[np.float64]) -> NDArray[np.float64]:
     """erfcx of ``x >= 0`` (or nan), elementwise."""
+    if x.size == 0 or x.max() < _TABLE_END:  # the common case (nan compares False)
+        return _erfcx_table(x)
     out = np.empty_like(x)
-    small = x < _TABLE_START
     far = x >= _TABLE_END
-    mid = ~(small | far)
-    mid &= ~np.isnan(x)
-    out[np.isnan(x)] = np.nan
-    if small.any():
-        out[small] = _horner(_TAYLOR, x[small])
-    if mid.any():
-        out[mid] = _erfcx_table(x[mid])
-    if far.any():
-        # continued fraction (4 levels: relative truncation 3e-18 at x = 64); inf -> 0
-        xf = x[far]
-        with np.errstate(divide="ignore"):
-            out[far] = _INV_SQRT_PI / (xf + 0.5 / (xf + 1.0 / (xf + 1.5 / (xf + 2.0 / xf))))
+    nan = np.isnan(x)
+    near = ~(far | nan)
+    out[near] = _erfcx_table(x[near])
+    out[nan] = np.nan
+    # continued fraction (4 levels: relative truncation 3e-18 at x = 64); inf -> 0
+    xf = x[far]
+    with np.errstate(divide="ignore"):
+        out[far] = _INV_SQRT_PI / (xf + 0.5 / (xf + 1.0 / (xf + 1.5 / (xf + 2.0 / xf))))
     return out
 
 
-def _horner(coeffs: NDArray[np.float64], x: NDArray[np.float64]) -> NDArray[np.float64]:
-    """The polynomial with coefficients ``coeffs`` (highest degree first) at ``x``."""
-    p = np.full_like(x, coeffs[0])
-    for a in coeffs[1:]:
-        p *= x
-        p += a
-    return p
-
-
 def _erfcx_table(x: NDArray[np.float64]) -> NDArray[np.float64]:
-    """erfcx on [2^FIRST_EXPONENT, 2^(LAST_EXPONENT + 1)) from the tabulated pieces."""
-    # piece j of binade [2^(e-1), 2^e): x = m 2^e with m in [1/2, 1); every step to t is exact
+    """erfcx on ``[0, 2^(LAST_EXPONENT + 1))`` from the tabulated pieces."""
+    # piece j of binade [2^(e-1), 2^e): x = m 2^e with m in [1/2, 1), s = (2m - 1) SPLIT in
+    # [0, SPLIT) (-SPLIT at x = 0); every step from x to t is exact
     m, e = np.frexp(x)
-    s = (2.0 * m - 1.0) * _c.SPLIT
-    j = np.minimum(s.astype(np.intp), _c.SPLIT - 1)
-    t = 2.0 * (s - j) - 1.0
-    row = (e - 1 - _c.FIRST_EXPONENT) * _c.SPLIT + j
-    p = _TABLE_T[-1].take(row)
-    for coeffs in _TABLE_T[-2::-1]:
+    s = m * (2.0 * _c.SPLIT)
+    s -= _c.SPLIT
+    j = s.astype(np.intp)
+    t = s - j
+    t *= 2.0
+    t -= 1.0
+    row = e * _c.SPLIT
+    row += j
+    row -= (_c.FIRST_EXPONENT + 1) * _c.SPLIT
+    small = x < _TABLE_START
+    if small.any():  # the last row: [0, 2^FIRST_EXPONENT) in t = x / 2^FIRST_EXPONENT
+        np.copyto(t, x / _TABLE_START, where=small)
+        np.copyto(row, _ZERO_ROW, where=small)
+    coeffs = _TABLE.take(row, axis=0)  # (n, degree + 1): one gather, then Horner in t
+    p = coeffs[:, -1].copy()
+    for i in range(coeffs.shape[1] - 2, -1, -1):
         p *= t
-        p += coeffs.take(row)
+        p += coeffs[:, i]
     return p
 
 
-def _erfcx_neg(x: NDArray[np.float64]) -> NDArray[np.float64]:
-    """erfcx of ``x < 0``: ``2 exp(x^2) - erfcx(-x)`` (at least 1, no cancellation)."""
-    out = np.full_like(x, np.inf)
-    finite = x >= _OVERFLOW
-    xf = x[finite]
+def _reflect(x: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """erfcx of ``x < 0`` from ``r = erfcx(-x)``: ``2 exp(x^2) - r`` (at least 1)."""
+    xf = np.maximum(x, _OVERFLOW)  # below, inf (set at the end): keeps exp(x^2) finite
     hi, lo = _square(xf)
     big = np.exp(hi)  # exp(x^2) = big (1 + lo) to double precision (|lo| <= ulp(hi)/2)
     with np.errstate(over="ignore"):  # 2 big overflows for x in [-26.64, -26.63)
-        out[finite] = 2.0 * (big + (big * lo - 0.5 * _erfcx_nonneg(-xf)))
+        out = 2.0 * (big + (big * lo - 0.5 * r))
+    out[x < _OVERFLOW] = np.inf
     return out
 
 
@@ -156,11 +156,10 @@ def erfcx(x: ArrayLike) -> NDArray[np.float64]:
     0.427583576155807
     """
     x, shape = _values(x)
-    out = np.empty_like(x)
+    out = _erfcx_nonneg(np.abs(x))
     neg = x < 0.0
-    out[~neg] = _erfcx_nonneg(x[~neg])  # nan too
     if neg.any():
-        out[neg] = _erfcx_neg(x[neg])
+        out[neg] = _reflect(x[neg], out[neg])
     return _shaped(out, shape)
 
 
@@ -186,22 +185,30 @@ def log_ndtr(x: ArrayLike) -> NDArray[np.float64]:
     -53.2312851505
     """
     x, shape = _values(x)
-    out = np.empty_like(x)
+    r = _erfcx_nonneg(_SQRT1_2 * np.abs(x))  # erfcx(|x| / sqrt 2), both branches
     neg = x < 0.0
+    if not neg.any():
+        return _shaped(_log_ndtr_nonneg(x, r), shape)
+    out = np.empty_like(x)
     xn = x[neg]
     with np.errstate(divide="ignore", over="ignore"):  # x = -inf: log 0 - inf = -inf
-        out[neg] = np.log(0.5 * _erfcx_nonneg(-_SQRT1_2 * xn)) - (0.5 * xn) * xn
-    pos = ~neg  # and nan
-    xp = x[pos]
-    near = xp < _GAUSS_ZERO
-    q = np.zeros_like(xp)
-    xq = xp[near]
-    hi, lo = _square(xq)
-    # Phi(-x) = erfcx(x/sqrt 2) exp(-x^2/2) / 2, exp of the exact x^2 = hi + lo
-    q[near] = 0.5 * _erfcx_nonneg(_SQRT1_2 * xq) * (np.exp(-0.5 * hi) * (1.0 - 0.5 * lo))
-    q[np.isnan(xp)] = np.nan
-    out[pos] = np.log1p(-q)
+        # log(erfcx(-x/sqrt 2) / 2) - x^2/2: three negative terms, no cancellation
+        out[neg] = np.log(0.5 * r[neg]) - (0.5 * xn) * xn
+    pos = ~neg
+    out[pos] = _log_ndtr_nonneg(x[pos], r[pos])
     return _shaped(out, shape)
+
+
+def _log_ndtr_nonneg(x: NDArray[np.float64], r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """log Phi of ``x >= 0`` (or nan) from ``r = erfcx(x / sqrt 2)``: ``log1p(-Phi(-x))``."""
+    # Phi(-x) = r exp(-x^2/2) / 2 with exp of the exact x^2 = hi + lo; from x = 40 exp
+    # underflows to 0 (and x^2 stays finite)
+    hi, lo = _square(np.minimum(x, _GAUSS_ZERO))
+    q = np.exp(-0.5 * hi)
+    q *= 1.0 - 0.5 * lo
+    q *= r
+    q *= 0.5
+    return np.log1p(-q)
 
 
 def expit(x: ArrayLike) -> NDArray[np.float64]:

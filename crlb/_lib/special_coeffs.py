@@ -1,34 +1,17 @@
-"""Polynomial tables of ``crlb._lib.special.erfcx`` (generated: do not edit).
+"""Polynomial table of ``crlb._lib.special.erfcx`` (generated: do not edit).
 
-Written by ``python tools/gen_special_coeffs.py`` from mpmath (40 digits); see that script.
+Written by ``python tools/gen_special_coeffs.py`` from mpmath (40 digits); see
+that script.
 """
 
 # fmt: off
-TAYLOR_END = 0.0625
 FIRST_EXPONENT = -4
 LAST_EXPONENT = 5
 SPLIT = 16
 
-# erfcx(x) = sum_n TAYLOR[n] x^n on [0, TAYLOR_END)
-TAYLOR = (
-    1.0,
-    -1.1283791670955126,
-    1.0,
-    -0.7522527780636751,
-    0.5,
-    -0.30090111122547003,
-    0.16666666666666666,
-    -0.08597174606442,
-    0.041666666666666664,
-    -0.01910483245876,
-    0.008333333333333333,
-    -0.0034736059015927274,
-    0.001388888888888889,
-    -0.0005344009079373427,
-)
-
 # row (e - FIRST_EXPONENT) * SPLIT + j: piece j of binade [2^e, 2^(e+1)),
-# erfcx = sum_i TABLE[row][i] t^i with t in [-1, 1] across the piece
+# erfcx = sum_i TABLE[row][i] t^i with t in [-1, 1] across the piece;
+# last row: erfcx on [0, 2^FIRST_EXPONENT) with t = x / 2^FIRST_EXPONENT in [0, 1)
 TABLE = (
     (
         0.9312335305806193, -0.0019694088765509856, 3.304454947107074e-06,
@@ -989,6 +972,12 @@ TABLE = (
         -3.576976906202294e-08, 5.674169763061331e-10, -8.999822072371701e-12,
         1.427285624992758e-13, -2.2632543865540657e-15, 3.590659633991405e-17,
         -5.692297799452332e-19,
+    ),
+    (
+        1.0, -0.07052369794346953, 0.0039062499999999163,
+        -0.0001836554633933767, 7.629394524247201e-06, -2.869616353317964e-07,
+        9.934047597235632e-09, -3.2018490396568106e-10, 9.62830303828822e-12,
+        -2.428069912240306e-13,
     ),
 )
 # fmt: on

@@ -52,7 +52,7 @@ def mp_log_ndtr(x: float) -> float:
 
 def erfcx_grid() -> np.ndarray:
     rng = np.random.default_rng(20261217)
-    edges = 2.0 ** np.arange(-4, 7)  # ends of the Taylor piece, the binades, the CF start
+    edges = 2.0 ** np.arange(-4, 7)  # ends of the piece at 0, the binades, the CF start
     neg = edges[edges < 26.0]  # erfcx(-x) overflows from x = 26.63
     return np.concatenate(
         [
@@ -208,18 +208,19 @@ def _generator():
 
 def test_tables_regenerate():
     gen = _generator()
-    assert tuple(gen.taylor()) == special_coeffs.TAYLOR
     assert special_coeffs.SPLIT == gen.SPLIT
     n_rows = len(gen.EXPONENTS) * gen.SPLIT
-    assert len(special_coeffs.TABLE) == n_rows
+    assert len(special_coeffs.TABLE) == n_rows + 1
+    assert tuple(gen.zero_row()) == special_coeffs.TABLE[-1]
+    assert special_coeffs.TABLE[-1][0] == 1.0  # so erfcx(0) = 1 exactly
     for row in (0, 37, n_rows - 1):  # a few rows: the whole table takes a few seconds
         e, j = gen.EXPONENTS[row // gen.SPLIT], row % gen.SPLIT
-        assert tuple(gen.chebyshev_monomial(e, j)) == special_coeffs.TABLE[row]
+        assert tuple(gen.binade_row(e, j)) == special_coeffs.TABLE[row]
 
 
 def test_table_pieces_are_continuous():
     # neighbouring pieces agree at their common end to a few ulp
-    t = special._TABLE_T
+    t = special._TABLE[:-1].T  # (degree + 1, binade pieces); the last row is [0, 1/16)
     right = t.sum(axis=0)[:-1]  # p(t = 1) of each piece
     left = (t * (-1.0) ** np.arange(t.shape[0])[:, None]).sum(axis=0)[1:]  # p(t = -1) of next
     np.testing.assert_allclose(left, right, rtol=8 * EPS)
