@@ -131,12 +131,13 @@ def worst_error(rows: list[list[float]]) -> float:
 
 
 def _row_lines(row: list[float]) -> list[str]:
-    """One table row as a tuple literal, three coefficients a line (line length 100)."""
-    parts = [", ".join(repr(a) for a in row[k : k + 3]) for k in range(0, len(row), 3)]
-    return ["    (", *(f"        {p}," for p in parts), "    ),"]
+    """One table row, four coefficients a line (line length 100), a blank line after."""
+    return [" ".join(f"{a!r:>23}" for a in row[k : k + 4]) for k in range(0, len(row), 4)] + [""]
 
 
 def render(rows: list[list[float]]) -> str:
+    # one string parsed at import (np.array(TABLE.split(), float)): compiling 1600 float
+    # literals would cost 5 ms in every process that runs without a .pyc cache
     lines = [
         '"""Polynomial table of ``crlb._lib.special.erfcx`` (generated: do not edit).',
         "",
@@ -144,18 +145,18 @@ def render(rows: list[list[float]]) -> str:
         "that script.",
         '"""',
         "",
-        "# fmt: off",
         f"FIRST_EXPONENT = {EXPONENTS[0]}",
         f"LAST_EXPONENT = {EXPONENTS[-1]}",
         f"SPLIT = {SPLIT}",
+        f"DEGREE = {DEGREE}",
         "",
-        "# row (e - FIRST_EXPONENT) * SPLIT + j: piece j of binade [2^e, 2^(e+1)),",
-        "# erfcx = sum_i TABLE[row][i] t^i with t in [-1, 1] across the piece;",
-        "# last row: erfcx on [0, 2^FIRST_EXPONENT) with t = x / 2^FIRST_EXPONENT in [0, 1)",
-        "TABLE = (",
+        "# DEGREE + 1 numbers a row (t^0 first), rows separated by blank lines. Row",
+        "# (e - FIRST_EXPONENT) * SPLIT + j: piece j of binade [2^e, 2^(e+1)), erfcx =",
+        "# sum_i TABLE[row][i] t^i with t in [-1, 1] across the piece; the last row:",
+        "# erfcx on [0, 2^FIRST_EXPONENT) with t = x / 2^FIRST_EXPONENT in [0, 1)",
+        'TABLE = """',
         *(line for row in rows for line in _row_lines(row)),
-        ")",
-        "# fmt: on",
+        '"""',
         "",
     ]
     return "\n".join(lines)

@@ -45,8 +45,8 @@ from . import special_coeffs as _c
 
 __all__ = ["erfcx", "expit", "log_ndtr", "logit"]
 
-_TABLE = np.array(_c.TABLE)  # one row per piece, t^0 first
-_ZERO_ROW = len(_c.TABLE) - 1  # the piece [0, 2^FIRST_EXPONENT)
+_TABLE = np.array(_c.TABLE.split(), dtype=float).reshape(-1, _c.DEGREE + 1)  # a row a piece
+_ZERO_ROW = len(_TABLE) - 1  # the piece [0, 2^FIRST_EXPONENT)
 _TABLE_START = 2.0**_c.FIRST_EXPONENT
 _TABLE_END = 2.0 ** (_c.LAST_EXPONENT + 1)
 _INV_SQRT_PI = 1.0 / math.sqrt(math.pi)

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 import scipy.special as sc
 
-from crlb._lib import special, special_coeffs
+from crlb._lib import special
 from crlb._lib.special import erfcx, expit, log_ndtr, logit
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -208,14 +208,15 @@ def _generator():
 
 def test_tables_regenerate():
     gen = _generator()
-    assert special_coeffs.SPLIT == gen.SPLIT
+    assert special._c.SPLIT == gen.SPLIT
     n_rows = len(gen.EXPONENTS) * gen.SPLIT
-    assert len(special_coeffs.TABLE) == n_rows + 1
-    assert tuple(gen.zero_row()) == special_coeffs.TABLE[-1]
-    assert special_coeffs.TABLE[-1][0] == 1.0  # so erfcx(0) = 1 exactly
+    table = special._TABLE
+    assert table.shape == (n_rows + 1, gen.DEGREE + 1)
+    assert tuple(gen.zero_row()) == tuple(table[-1])
+    assert table[-1, 0] == 1.0  # so erfcx(0) = 1 exactly
     for row in (0, 37, n_rows - 1):  # a few rows: the whole table takes a few seconds
         e, j = gen.EXPONENTS[row // gen.SPLIT], row % gen.SPLIT
-        assert tuple(gen.binade_row(e, j)) == special_coeffs.TABLE[row]
+        assert tuple(gen.binade_row(e, j)) == tuple(table[row])
 
 
 def test_table_pieces_are_continuous():
