@@ -51,7 +51,6 @@ _TABLE_START = 2.0**_c.FIRST_EXPONENT
 _TABLE_END = 2.0 ** (_c.LAST_EXPONENT + 1)
 _INV_SQRT_PI = 1.0 / math.sqrt(math.pi)
 _SQRT1_2 = math.sqrt(0.5)
-_LOG2 = math.log(2.0)
 _SPLITTER = 2.0**27 + 1.0  # Dekker's split of a double into two 26-bit halves
 # erfcx(x) >= 2 exp(x^2) - 1 exceeds the largest float below this; exp(x^2) is finite above it.
 _OVERFLOW = -26.64
