@@ -118,14 +118,62 @@ def announce_compilation(
     cold, seen = cold_kernels(modules)
     if not cold or len(cold) < seen:
         return False
-    stream = sys.stderr if stream is None else stream
+    _notice(what, seconds, stream)
+    return True
+
+
+def announce_cold(
+    dispatchers: Iterable[Any], what: str, *, seconds: str, stream: TextIO | None = None
+) -> bool:
+    """Print one line on ``stream`` if any of ``dispatchers`` is about to compile.
+
+    For kernels that only some calls need (the compiled ordering of large
+    networks, which small ones run interpreted): the caller names the
+    dispatchers its call will run, so a warm cache with one cold group still
+    gets its notice. At most one notice per process, whichever prints first.
+
+    Parameters
+    ----------
+    dispatchers : iterable
+        The numba dispatchers the coming call runs (anything else is ignored).
+    what, seconds : str
+        What is compiling and how long it takes, for the message.
+    stream : file-like, optional
+        Where to print; ``sys.stderr`` (looked up at the call) by default.
+
+    Returns
+    -------
+    bool
+        Whether the message was printed.
+
+    Examples
+    --------
+    >>> import io
+    >>> announce_cold([len], "nothing", seconds="0 s", stream=io.StringIO())
+    False
+    """
+    if _printed or sys.modules.get("numba") is None:
+        return False
+    from numba.core.dispatcher import Dispatcher
+
+    if not any(isinstance(d, Dispatcher) and _is_cold(d) for d in dispatchers):
+        return False
+    _notice(what, seconds, stream)
+    return True
+
+
+_printed = False  # one notice per process is enough
+
+
+def _notice(what: str, seconds: str, stream: TextIO | None) -> None:
+    global _printed
+    _printed = True
     print(
         f"crlb: compiling {what} with numba (about {seconds}; first run only, "
         "cached for later runs)...",
-        file=stream,
+        file=sys.stderr if stream is None else stream,
         flush=True,
     )
-    return True
 
 
 @functools.cache

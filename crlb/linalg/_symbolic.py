@@ -22,7 +22,7 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
-from crlb._lib.jit import numba_kernels, plain_python
+from crlb._lib.jit import announce_cold, numba_kernels, plain_python
 
 from ._ordering import _prepare
 
@@ -41,7 +41,16 @@ def kernels(size: int) -> SimpleNamespace:
     (:func:`crlb._lib.jit.plain_python`) up to :data:`INTERPRET_MAX`, compiled beyond.
     Both run the same code and give the same result."""
     modules = tuple(importlib.import_module(f"crlb.linalg.{m}") for m in _KERNEL_MODULES)
-    return plain_python(*modules) if size <= INTERPRET_MAX else numba_kernels(*modules)
+    if size <= INTERPRET_MAX:
+        return plain_python(*modules)
+    k = numba_kernels(*modules)
+    # a warm cache from small networks only still lacks these: say so before they compile
+    announce_cold(
+        (k._nested_dissection, k._supernodes, k._column_counts),
+        "the ordering kernels for networks above 500 agents",
+        seconds="10-15 s",
+    )
+    return k
 
 
 # --------------------------------------------------------------------------- #

@@ -88,3 +88,30 @@ def test_plain_python_twins_call_each_other_and_compile_nothing(tmp_path, monkey
     assert not twinkern.outer.overloads and not twinkern.inner.overloads  # nothing compiled
     assert numba_kernels(twinkern).outer is twinkern.outer
     assert twinkern.outer(3) == 7  # the compiled route agrees
+
+
+RUN_COLD = """
+import io, sys
+import coldpkg.kern as kern
+from crlb._lib.jit import announce_cold
+out = io.StringIO()
+warm = announce_cold([kern.used], "warm", seconds="1 s", stream=out)
+cold = announce_cold([kern.used, kern.unused], "the unused kernel", seconds="1 s", stream=out)
+again = announce_cold([kern.unused], "again", seconds="1 s", stream=out)
+print(warm, cold, again, out.getvalue().strip())
+"""
+
+
+def test_call_time_notice_names_a_cold_group_in_a_warm_cache(tmp_path):
+    # a cache warmed by small networks lacks the large networks' kernels: the call that
+    # needs them still gets its notice, once per process, and warm kernels stay silent
+    pkg = tmp_path / "coldpkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "kern.py").write_text(textwrap.dedent(KERNELS))
+    _run(tmp_path)  # compiles and caches `used` only
+    code = f"import sys; sys.path.insert(0, {str(tmp_path)!r})\n" + RUN_COLD
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip().startswith(
+        "False True False crlb: compiling the unused kernel with numba (about 1 s;"
+    )
