@@ -463,6 +463,7 @@ def design(
     seed: int = 0,
     extra_m: Sequence[int] = (),
     budget: EvaluationBudget | None = None,
+    plot_grid: bool = False,
     **sweep_kw: Any,
 ) -> DesignResult:
     """Answer the design question: the smallest number of new anchors meeting the target.
@@ -488,6 +489,12 @@ def design(
         ``replicates`` deployments, 1 GiB per deployment). The exact search
         stops at the largest M that fits; the law searches up to
         ``max_anchors``.
+    plot_grid : bool
+        Evaluate the laws on a plot grid of M up to twice the largest answer
+        even where each M is a selected inversion (large N: at least 8 M per
+        law, about 0.1 s each at N = 1000). Without it such a law's curve holds
+        the M its search evaluated (the pencil's curves, cheap, always get
+        the full grid of about 120 M).
     **sweep_kw
         Passed to :func:`crlb.sweep.run_sweep`: ``workers``, ``store``,
         ``scheduler``, ``chunk_size``, ``quiet`` (default True).
@@ -579,8 +586,9 @@ def design(
                 exact_rows, ex, targets, law_ans, extra, lo_m, search.top
             )
         search = replace(search, spent=ex.spent, cut=ex.exhausted)
-    _extend_law_curve(p, law_rows, [*law_ans, *ex_ans], exact_rows, lo_m, law.per_m_cost())
-    _extend_law_curve(p, paper_rows, [*paper_ans, *ex_ans], exact_rows, lo_m, paper.per_m_cost())
+    answers = [*law_ans, *ex_ans]
+    _extend_law_curve(p, law_rows, answers, exact_rows, lo_m, law.per_m_cost(), plot_grid)
+    _extend_law_curve(p, paper_rows, answers, exact_rows, lo_m, paper.per_m_cost(), plot_grid)
     feasible, reason, per_ok, alpha_min = feasibility(
         p, gs, ex_ans if run_exact else law_ans, law_rows, exact_rows, search
     )
@@ -764,17 +772,21 @@ def _extend_law_curve(
     exact_rows: _Rows | None,
     lo: int,
     per_m: float = 0.0,
+    plot_grid: bool = False,
 ) -> None:
     """The law's curve for plots: every M evaluated exactly, and a grid up to twice the
-    largest answer: M = lo..60 and 60 M spaced geometrically, or, when that would cost
-    more than PLOT_SECONDS at ``per_m`` seconds per M, fewer M spaced geometrically."""
+    largest answer: M = lo..60 and 60 M spaced geometrically; when that would cost more
+    than PLOT_SECONDS at ``per_m`` seconds per M, fewer M spaced geometrically if
+    ``plot_grid``, else none (the curve keeps the M the searches evaluated)."""
     found = [m for m in answers if m is not None]
     evaluated = list(exact_rows.rows) if exact_rows is not None else []
     top = min(p.max_anchors, max([2 * max(found, default=10), *evaluated, 10]))
     if 120 * per_m <= PLOT_SECONDS:
         grid = np.r_[np.arange(lo, min(top, 60) + 1), np.geomspace(max(lo, 1), top, 60).round()]
-    else:
+    elif plot_grid:
         n = max(PLOT_MIN_POINTS, int(PLOT_SECONDS / per_m))
         grid = np.geomspace(max(lo, 1), top, n).round()
+    else:  # each M is a selected inversion: the curve is the M the searches evaluated
+        grid = np.zeros(0)
     for m in (*np.unique(grid).astype(int), *evaluated):
         law_rows(int(m))

@@ -91,11 +91,14 @@ def feasibility(
     top = search.top if search is not None else p.max_anchors
     per_ok = tuple(m is not None for m in answer)
     top_row = (exact_rows if run_exact else law_rows).rows.get(top)
-    law_top = law_rows(max(top, 0)) if not run_exact or top_row is not None else None
+    explain = [
+        i for i, ok in enumerate(per_ok) if not ok and (not run_exact or top_row is not None)
+    ]
+    # the law at the top M only where a sentence needs it (one more M on every base deployment)
+    law_top = law_rows(max(top, 0)) if explain else None
     reasons = [
-        _why_not(p, a, gs[i], law_top, top_row if run_exact else None, top)
-        for i, a in enumerate(p.alphas)
-        if not per_ok[i] and (not run_exact or top_row is not None)
+        _why_not(p, p.alphas[i], gs[i], law_top, top_row if run_exact else None, top)
+        for i in explain
     ]
     level = "upper" if run_exact else "value"
     alpha_min = None

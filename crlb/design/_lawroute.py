@@ -285,6 +285,13 @@ class LawRoute:
             vals = np.concatenate([B[:, 0, 0], B[:, 0, 1], B[:, 1, 0], B[:, 1, 1]])
             self.D = sp.csr_array((vals, (rows, cols)), shape=(2 * N, 2 * N))
         self.pencil_cost, self.eval_cost, self.sparse_cost = law_costs(N, F.nnz, paper=self.paper)
+        self.components = agent_components(F)
+        # the pencil splits along the components of the agents' graph: sum of cubes, not N^3
+        sizes = np.array([c.size for c in self.components], dtype=float)
+        share = float(np.sum(sizes**3)) / max(N, 1) ** 3
+        self.pencil_cost *= share
+        self.eval_cost *= float(np.sum(sizes**2)) / max(N, 1) ** 2
+        self._pattern, self._F_data, self._D_data = _aligned(F, self.D)
         self.spent = 0.0  # estimated seconds of selected inversions so far
         self._pencil = None
         sparse = START_PENCIL_CALLS * self.sparse_cost + SPARSE_LOAD_SECONDS / share
@@ -316,19 +323,136 @@ class LawRoute:
         self.spent += self.sparse_cost
         N = self.N
         idx = np.stack([np.arange(N), np.arange(N) + N], axis=1)
-        cov, ok = inverse_diagonal_blocks(self.F + float(m) * self.D, idx)
+        A = self._pattern.copy()
+        A.data = self._F_data + float(m) * self._D_data  # F_G + m D, no sparse addition
+        cov, ok = inverse_diagonal_blocks(A, idx)
         return np.where(ok, cov[:, 0, 0] + cov[:, 1, 1], np.inf)
 
     def _build_pencil(self) -> None:
-        N, F = self.N, self.F.toarray()
         if self.paper:
-            lam, V = np.linalg.eigh(F)
-            lam = np.maximum(lam, 0.0)  # round-off below 0 on the null space
-            W = V[:N] ** 2 + V[N:] ** 2
-            c = self.c
-            self._pencil = lambda m: W @ (1.0 / (lam + c * m))
-        else:
+            self._pencil = _ComponentPencil(self.F, self.components, self.c)
+        elif _well_conditioned(self.blocks):
+            self._pencil = _ComponentPencil(self.F, self.components, self.blocks)
+        else:  # a block of D (nearly) singular: the general pencil on the whole F_G
             from crlb.scaling import law_spectrum
 
-            spectrum = law_spectrum(F, self.blocks)
+            spectrum = law_spectrum(self.F.toarray(), self.blocks)
             self._pencil = lambda m: spectrum.agent_mse([m])[0]
+
+
+def _aligned(F: sp.csr_array, D: sp.csr_array):
+    """``(pattern, f, d)``: a CSR array on the union of both patterns, and F's and D's values
+    on it (explicit zeros kept), so that ``F + m D`` is ``f + m d`` on that pattern."""
+    Fc, Dc = F.tocoo(), D.tocoo()
+    rows, cols = np.concatenate([Fc.row, Dc.row]), np.concatenate([Fc.col, Dc.col])
+    zf, zd = np.zeros(Fc.nnz), np.zeros(Dc.nnz)
+    A = sp.csr_array((np.concatenate([Fc.data, zd]), (rows, cols)), shape=F.shape)
+    B = sp.csr_array((np.concatenate([zf, Dc.data]), (rows, cols)), shape=F.shape)
+    A.sum_duplicates()
+    B.sum_duplicates()
+    if not (np.array_equal(A.indptr, B.indptr) and np.array_equal(A.indices, B.indices)):
+        raise AssertionError("F and D were not laid out on the same pattern")  # pragma: no cover
+    return A, A.data.copy(), B.data.copy()
+
+
+def agent_components(F: sp.csr_array) -> list[NDArray[np.intp]]:
+    """The agents of each connected component of the graph of ``F`` (2N x 2N, paper ordering).
+
+    Examples
+    --------
+    >>> F = sparse_geometry(np.array([[0.0, 0.0], [1.0, 0.0], [9.0, 0.0]]), np.zeros((0, 2)), 2.0)
+    >>> [c.tolist() for c in agent_components(F)]
+    [[0, 1], [2]]
+    """
+    from scipy.sparse.csgraph import connected_components
+
+    N = F.shape[0] // 2
+    A = abs(sp.csr_array(F))
+    agents = A[:N, :N] + A[N:, N:] + A[:N, N:] + A[N:, :N]
+    _, label = connected_components(agents, directed=False)
+    order = np.argsort(label, kind="stable")
+    return np.split(order, np.cumsum(np.bincount(label))[:-1])
+
+
+#: Per-agent blocks of D whose smallest eigenvalue is at least this fraction of the largest
+#: block eigenvalue take the scaled eigendecomposition (as :func:`crlb.scaling.law_spectrum`).
+SCALED_MIN_RATIO = 1e-4
+
+
+def _well_conditioned(blocks: NDArray[np.float64]) -> bool:
+    """Every agent's block positive definite, within SCALED_MIN_RATIO of the largest (N, 2, 2)."""
+    if not np.all(np.isfinite(blocks)) or blocks.shape[0] == 0:
+        return False
+    a, b, c = blocks[:, 0, 0], 0.5 * (blocks[:, 0, 1] + blocks[:, 1, 0]), blocks[:, 1, 1]
+    half = np.hypot(0.5 * (a - c), b)
+    lo, hi = 0.5 * (a + c) - half, 0.5 * (a + c) + half
+    top = float(hi.max())
+    return top > 0 and float(lo.min()) >= SCALED_MIN_RATIO * top
+
+
+class _ComponentPencil:
+    r"""``tr [(F_G + m D)^{-1}]_kk`` for every m from one ``eigh`` per component of the graph.
+
+    ``F_G + m D`` is block diagonal over the connected components of the agents' graph (``D``
+    is block diagonal per agent), so its pencil is: ``X_c = D_c^{-1/2} F_c D_c^{-1/2} = Q
+    diag(lambda) Q^T`` per component gives agent k ``sum_i w_ki / (lambda_i + m)`` with
+    ``w_ki = q_ki^T D_k^{-1} q_ki`` (the scaled pencil of :func:`crlb.scaling.law_spectrum`);
+    for Theorem 2's ``D = c I``, ``X_c = F_c`` and ``sum_i w_ki / (lambda_i + c m)``. The
+    weights of all components are one sparse (N, 2N) matrix, so each m is one product. The
+    field's law applies the identifiability rule of :mod:`crlb.linalg` as ``law_spectrum``
+    does: ``max(A_xx, A_yy) tr [A^{-1}]_kk <= 1 / rtol`` for ``A = F_G + m D``.
+    """
+
+    def __init__(self, F: sp.csr_array, components, increment) -> None:
+        from crlb.linalg import DEFAULT_RTOL
+
+        N = F.shape[0] // 2
+        self.paper = np.ndim(increment) == 0
+        self.c = float(increment) if self.paper else 1.0
+        self.rtol = DEFAULT_RTOL
+        lams, rows, cols, vals = [], [], [], []
+        start = 0
+        for agents in components:
+            idx = np.concatenate([agents, agents + N])
+            Fc = F[idx][:, idx].toarray()
+            lam, w = self._diagonalize(Fc, None if self.paper else increment[agents])
+            n = lam.size
+            lams.append(lam)
+            rows.append(np.repeat(agents, n))
+            cols.append(np.tile(np.arange(start, start + n), agents.size))
+            vals.append(w.reshape(-1))
+            start += n
+        self.lam = np.concatenate(lams)
+        self.W = sp.csr_array(
+            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+            shape=(N, 2 * N),
+        )
+        if not self.paper:
+            d = F.diagonal()
+            self.dF = np.stack([d[:N], d[N:]])
+            self.dD = np.stack([increment[:, 0, 0], increment[:, 1, 1]])
+
+    @staticmethod
+    def _diagonalize(Fc, blocks):
+        """``(lambda, w)`` of one component: (2n,) and (n, 2n)."""
+        n = Fc.shape[0] // 2
+        if blocks is None:
+            lam, V = np.linalg.eigh(Fc)
+            return np.maximum(lam, 0.0), V[:n] ** 2 + V[n:] ** 2
+        sym = 0.5 * (blocks + np.swapaxes(blocks, -1, -2))
+        w, U = np.linalg.eigh(sym)  # (n, 2), (n, 2, 2)
+        T = np.einsum("kac,kc,kbc->kab", U, 1.0 / np.sqrt(w), U)  # D_k^{-1/2}
+        Dinv = np.einsum("kac,kc,kbc->kab", U, 1.0 / w, U)
+        F4 = Fc.reshape(2, n, 2, n)
+        X = np.einsum("kac,ckdl,ldb->akbl", T, F4, T, optimize=True).reshape(2 * n, 2 * n)
+        lam, Q = np.linalg.eigh(0.5 * (X + X.T))
+        Q4 = Q.reshape(2, n, 2 * n)
+        u = np.einsum("aki,kab,bki->ki", Q4, Dinv, Q4, optimize=True)
+        return np.maximum(lam, 0.0), u  # X is PSD: round-off below 0 on F's null space
+
+    def __call__(self, m: float) -> NDArray[np.float64]:
+        mse = self.W @ (1.0 / (self.lam + self.c * m))
+        if self.paper:
+            return mse
+        worst = np.max(self.dF + m * self.dD, axis=0) * mse
+        return np.where(worst * self.rtol <= 1.0, mse, np.inf)
