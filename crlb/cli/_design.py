@@ -172,6 +172,7 @@ def run_design(args: argparse.Namespace) -> None:
         replicates=args.replicates,
         n_base=args.base,
         budget=budget,
+        plot_grid=bool(args.plot or args.region_plot),
         **opts,
     )
     if args.plot:
