@@ -182,7 +182,7 @@ class _Law:
         *,
         paper: bool = False,
     ) -> None:
-        from crlb.scaling import Field, anchor_coverage, jensen_terms
+        from crlb.scaling import Field, anchor_coverage, coverage_moments, jensen_terms
         from crlb.sweep import unit_seed
 
         n_base = 1 if problem.agent_positions else n_base
@@ -205,9 +205,10 @@ class _Law:
             if paper:
                 self.routes.append(LawRoute(F, 0.5 * self.rho, pencil=dense_ok, share=n_base))
                 continue
-            D = anchor_coverage(agents, problem.radius, field)
+            mom = coverage_moments(agents, problem.radius, field)  # computed once for both
+            D = anchor_coverage(agents, problem.radius, field, moments=mom)
             self.routes.append(LawRoute(F, D, pencil=dense_ok, share=n_base))
-            q, tr_inv = jensen_terms(agents, problem.radius, field)
+            q, tr_inv = jensen_terms(agents, problem.radius, field, moments=mom)
             d = F.diagonal()
             N = agents.shape[0]
             # J_k, tr Phi_k, tr F_G,kk (agent k's own information before the anchors)

@@ -290,8 +290,7 @@ class LawRoute:
         sizes = np.array([c.size for c in self.components], dtype=float)
         share = float(np.sum(sizes**3)) / max(N, 1) ** 3
         self.pencil_cost *= share
-        self.eval_cost *= float(np.sum(sizes**2)) / max(N, 1) ** 2
-        self._pattern, self._F_data, self._D_data = _aligned(F, self.D)
+        self._pattern = None  # F_G + m D's layout, made on the first selected inversion
         self.spent = 0.0  # estimated seconds of selected inversions so far
         self._pencil = None
         sparse = START_PENCIL_CALLS * self.sparse_cost + SPARSE_LOAD_SECONDS / share
@@ -323,10 +322,33 @@ class LawRoute:
         self.spent += self.sparse_cost
         N = self.N
         idx = np.stack([np.arange(N), np.arange(N) + N], axis=1)
+        if self._pattern is None:
+            self._pattern, self._F_data, self._D_data = self._aligned()
         A = self._pattern.copy()
         A.data = self._F_data + float(m) * self._D_data  # F_G + m D, no sparse addition
         cov, ok = inverse_diagonal_blocks(A, idx)
         return np.where(ok, cov[:, 0, 0] + cov[:, 1, 1], np.inf)
+
+    def _aligned(self):
+        """``(pattern, f, d)`` with ``F + m D`` = ``f + m d`` on ``pattern``: F_G's own CSR
+        layout when it holds every entry of D (:func:`sparse_geometry` stores every agent's
+        2 x 2 diagonal block), else the union of both layouts."""
+        F, N = sp.csr_array(self.F), self.N
+        F.sum_duplicates()
+        rows = np.repeat(np.arange(2 * N), np.diff(F.indptr))
+        cols = F.indices
+        own = rows % N == cols % N  # agent k's own 2 x 2 block
+        if self.paper:
+            on = rows == cols
+            d = np.where(on, self.c, 0.0)
+            full = int(on.sum()) == 2 * N
+        else:
+            k = rows % N
+            d = np.where(own, self.blocks[k, rows // N, cols // N], 0.0)
+            full = int(own.sum()) == 4 * N
+        if full:
+            return F, F.data.copy(), d
+        return _aligned(F, self.D)
 
     def _build_pencil(self) -> None:
         if self.paper:
@@ -367,8 +389,11 @@ def agent_components(F: sp.csr_array) -> list[NDArray[np.intp]]:
     from scipy.sparse.csgraph import connected_components
 
     N = F.shape[0] // 2
-    A = abs(sp.csr_array(F))
-    agents = A[:N, :N] + A[N:, N:] + A[:N, N:] + A[N:, :N]
+    C = sp.coo_array(F)
+    links = C.data != 0
+    agents = sp.csr_array(
+        (np.ones(int(links.sum())), (C.row[links] % N, C.col[links] % N)), shape=(N, N)
+    )
     _, label = connected_components(agents, directed=False)
     order = np.argsort(label, kind="stable")
     return np.split(order, np.cumsum(np.bincount(label))[:-1])
@@ -397,8 +422,9 @@ class _ComponentPencil:
     is block diagonal per agent), so its pencil is: ``X_c = D_c^{-1/2} F_c D_c^{-1/2} = Q
     diag(lambda) Q^T`` per component gives agent k ``sum_i w_ki / (lambda_i + m)`` with
     ``w_ki = q_ki^T D_k^{-1} q_ki`` (the scaled pencil of :func:`crlb.scaling.law_spectrum`);
-    for Theorem 2's ``D = c I``, ``X_c = F_c`` and ``sum_i w_ki / (lambda_i + c m)``. The
-    weights of all components are one sparse (N, 2N) matrix, so each m is one product. The
+    for Theorem 2's ``D = c I``, ``X_c = F_c`` and ``sum_i w_ki / (lambda_i + c m)``.
+    Components of one size are diagonalized as one stack; the weights of all components
+    are one (N, 2N) matrix (zero across components), so each m is one product. The
     field's law applies the identifiability rule of :mod:`crlb.linalg` as ``law_spectrum``
     does: ``max(A_xx, A_yy) tr [A^{-1}]_kk <= 1 / rtol`` for ``A = F_G + m D``.
     """
@@ -410,23 +436,20 @@ class _ComponentPencil:
         self.paper = np.ndim(increment) == 0
         self.c = float(increment) if self.paper else 1.0
         self.rtol = DEFAULT_RTOL
-        lams, rows, cols, vals = [], [], [], []
+        Fd = F.toarray()
+        sizes = np.array([c.size for c in components])
+        self.lam = np.empty(2 * N)
+        self.W = np.zeros((N, 2 * N))
         start = 0
-        for agents in components:
-            idx = np.concatenate([agents, agents + N])
-            Fc = F[idx][:, idx].toarray()
+        for n in np.unique(sizes):
+            agents = np.stack([components[c] for c in np.flatnonzero(sizes == n)])  # (k, n)
+            idx = np.concatenate([agents, agents + N], axis=1)  # (k, 2n)
+            Fc = Fd[idx[:, :, None], idx[:, None, :]]
             lam, w = self._diagonalize(Fc, None if self.paper else increment[agents])
-            n = lam.size
-            lams.append(lam)
-            rows.append(np.repeat(agents, n))
-            cols.append(np.tile(np.arange(start, start + n), agents.size))
-            vals.append(w.reshape(-1))
-            start += n
-        self.lam = np.concatenate(lams)
-        self.W = sp.csr_array(
-            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-            shape=(N, 2 * N),
-        )
+            pos = start + np.arange(agents.size * 2).reshape(agents.shape[0], 2 * n)
+            self.lam[pos] = lam
+            self.W[agents[:, :, None], pos[:, None, :]] = w
+            start += agents.size * 2
         if not self.paper:
             d = F.diagonal()
             self.dF = np.stack([d[:N], d[N:]])
@@ -434,20 +457,24 @@ class _ComponentPencil:
 
     @staticmethod
     def _diagonalize(Fc, blocks):
-        """``(lambda, w)`` of one component: (2n,) and (n, 2n)."""
-        n = Fc.shape[0] // 2
+        """``(lambda, w)`` of a stack of k components of n agents: (k, 2n) and (k, n, 2n)."""
+        n = Fc.shape[-1] // 2
         if blocks is None:
             lam, V = np.linalg.eigh(Fc)
-            return np.maximum(lam, 0.0), V[:n] ** 2 + V[n:] ** 2
+            return np.maximum(lam, 0.0), V[:, :n] ** 2 + V[:, n:] ** 2
         sym = 0.5 * (blocks + np.swapaxes(blocks, -1, -2))
-        w, U = np.linalg.eigh(sym)  # (n, 2), (n, 2, 2)
-        T = np.einsum("kac,kc,kbc->kab", U, 1.0 / np.sqrt(w), U)  # D_k^{-1/2}
-        Dinv = np.einsum("kac,kc,kbc->kab", U, 1.0 / w, U)
-        F4 = Fc.reshape(2, n, 2, n)
-        X = np.einsum("kac,ckdl,ldb->akbl", T, F4, T, optimize=True).reshape(2 * n, 2 * n)
-        lam, Q = np.linalg.eigh(0.5 * (X + X.T))
-        Q4 = Q.reshape(2, n, 2 * n)
-        u = np.einsum("aki,kab,bki->ki", Q4, Dinv, Q4, optimize=True)
+        w, U = np.linalg.eigh(sym)  # (k, n, 2), (k, n, 2, 2)
+        T = (U / np.sqrt(w)[..., None, :]) @ np.swapaxes(U, -1, -2)  # D_k^{-1/2}
+        Dinv = (U / w[..., None, :]) @ np.swapaxes(U, -1, -2)
+        k = np.arange(n)
+        Tn = np.zeros(Fc.shape)  # blockdiag(D_k^{-1/2}) in paper ordering
+        for a in range(2):
+            for b in range(2):
+                Tn[:, a * n + k, b * n + k] = T[:, :, a, b]
+        X = Tn @ Fc @ Tn
+        lam, Q = np.linalg.eigh(0.5 * (X + np.swapaxes(X, -1, -2)))
+        Qk = Q.reshape(-1, 2, n, 2 * n).transpose(0, 2, 1, 3)  # (k, n, 2, 2n): q_ki
+        u = np.sum(Qk * (Dinv @ Qk), axis=2)
         return np.maximum(lam, 0.0), u  # X is PSD: round-off below 0 on F's null space
 
     def __call__(self, m: float) -> NDArray[np.float64]:

@@ -216,7 +216,9 @@ def coverage_moments(agents: ArrayLike, radius: float, field: Field) -> NDArray[
     return _edge_moments(rel_a, rel_b, R).sum(axis=-2) / f.area
 
 
-def anchor_coverage(agents: ArrayLike, radius: float, field: Field) -> NDArray[np.float64]:
+def anchor_coverage(
+    agents: ArrayLike, radius: float, field: Field, *, moments: ArrayLike | None = None
+) -> NDArray[np.float64]:
     r"""Expected information ``Phi(u)`` one uniform anchor gives each agent (unit g).
 
     .. math::
@@ -237,6 +239,9 @@ def anchor_coverage(agents: ArrayLike, radius: float, field: Field) -> NDArray[n
         Communication radius R [m] (``inf``: every anchor of the field).
     field : Field
         Where the new anchors are uniform.
+    moments : array_like, shape (..., N, 5), optional
+        :func:`coverage_moments` of these agents, radius and field, if already
+        computed (they are not computed again).
 
     Returns
     -------
@@ -258,12 +263,26 @@ def anchor_coverage(agents: ArrayLike, radius: float, field: Field) -> NDArray[n
     >>> bool(np.allclose(Phi[0], rho_torus(70.0, 100.0) / 2 * np.eye(2), rtol=1e-13))
     True
     """
-    m = coverage_moments(agents, radius, field)
+    m = _moments(agents, radius, field, moments)
     Phi = np.empty((*m.shape[:-1], 2, 2))
     Phi[..., 0, 0] = 0.5 * (m[..., 0] + m[..., 1])
     Phi[..., 1, 1] = 0.5 * (m[..., 0] - m[..., 1])
     Phi[..., 0, 1] = Phi[..., 1, 0] = 0.5 * m[..., 2]
     return Phi
+
+
+def _moments(agents, radius, field, moments) -> NDArray[np.float64]:
+    """:func:`coverage_moments`, unless the caller passed them (checked for shape)."""
+    if moments is None:
+        return coverage_moments(agents, radius, field)
+    m = np.asarray(moments, dtype=float)
+    shape = (*np.shape(agents)[:-1], 5)
+    if m.shape != shape:
+        raise InvalidParameterError(
+            f"moments must have shape {shape} (coverage_moments of the agents), got {m.shape}",
+            param="moments",
+        )
+    return m
 
 
 def _trig_parts(P):
@@ -353,17 +372,29 @@ def allowance_from_terms(J: float, n_new_anchors: ArrayLike) -> NDArray[np.float
 
 
 def jensen_terms(
-    agents: ArrayLike, radius: float, field: Field
+    agents: ArrayLike, radius: float, field: Field, *, moments: ArrayLike | None = None
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Per agent ``Q_k`` and ``Tr(Phi_k^-1)`` of :func:`anchor_law_allowance`, each (..., N).
+
+    ``moments``: :func:`coverage_moments` of these agents, if already computed (as for
+    :func:`anchor_coverage`); both come from one call of it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> P, f = np.array([[10.0, 10.0], [50.0, 50.0]]), Field.square(100.0)
+    >>> m = coverage_moments(P, 30.0, f)
+    >>> q, tr = jensen_terms(P, 30.0, f, moments=m)
+    >>> bool(np.allclose(q, jensen_terms(P, 30.0, f)[0], rtol=0, atol=0)), bool(tr[0] > tr[1])
+    (True, True)
 
     Raises
     ------
     InvalidParameterError
         An agent without coverage (``Phi_k`` singular): its Jensen gap is unbounded.
     """
-    m = coverage_moments(agents, radius, field)
-    Phi = anchor_coverage(agents, radius, field)
+    m = _moments(agents, radius, field, moments)
+    Phi = anchor_coverage(agents, radius, field, moments=m)
     det = Phi[..., 0, 0] * Phi[..., 1, 1] - Phi[..., 0, 1] ** 2
     tr = Phi[..., 0, 0] + Phi[..., 1, 1]
     if np.any(det <= 1e-12 * tr * tr):
