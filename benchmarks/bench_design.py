@@ -20,7 +20,9 @@ prints, as time ratios (baseline / crlb):
   and the whole ``design(method="law")`` (both laws and the plot grid). At
   N = 1000 the old route runs on 2 of the 16 base deployments and is scaled
   by 8 (its cost is the same per deployment), comparing those deployments'
-  per-agent values at the answer.
+  per-agent values at the answer;
+* ``design(method="law")`` in total at N = 50, 200 and 1000 against its target of
+  1 s of CPU (``--design`` prints only these rows).
 
 The law rows measure CPU time (``time.process_time``) on one BLAS thread
 (set before numpy loads), after the sparse kernels' one-off load (numba's cache, printed
@@ -205,8 +207,8 @@ def kernels_load() -> float:
 
     from crlb.linalg import inverse_diagonal_blocks
 
-    F = sp.csr_array(np.diag([2.0, 3.0]))
-    return cpu(inverse_diagonal_blocks, F, np.array([[0, 1]]))[0]
+    F = sp.csr_array(np.diag([2.0, 3.0]))  # method="sparse": "auto" is dense below n = 64
+    return cpu(inverse_diagonal_blocks, F, np.array([[0, 1]]), method="sparse")[0]
 
 
 def law_rows(sizes=(50, 200, 1000)) -> None:
@@ -232,11 +234,41 @@ def law_rows(sizes=(50, 200, 1000)) -> None:
               f"{same!s:>4}  {t_design:>18.3f}{scaled}")  # fmt: skip
 
 
+#: The whole ``design(method="law")`` (both laws, their curves, the notes) should take less
+#: than this many CPU seconds at every N of :func:`design_rows` (issue 14).
+DESIGN_TARGET_SECONDS = 1.0
+
+
+def design_rows(sizes=(50, 200, 1000), repeat: int = 3) -> None:
+    """The whole ``design(method="law")`` against DESIGN_TARGET_SECONDS: the median CPU time
+    of ``repeat`` runs (after the sparse kernels' one-off load), with its answers."""
+    kernels_load()
+    load = os.getloadavg()[0]
+    print(f'design(method="law") total, CPU s (median of {repeat}; load average {load:.1f}), '
+          f"target < {DESIGN_TARGET_SECONDS:g} s:")  # fmt: skip
+    print(f"  {'N':>5} {'CPU s':>7}  {'M (field law)':>13} {'M (Theorem 2)':>13}  target")
+    for N in sizes:
+        p = law_problem(N)
+        runs = [cpu(design, p, method="law") for _ in range(repeat)]
+        t = float(np.median([r[0] for r in runs]))
+        res = runs[0][1]
+        ok = "met" if t < DESIGN_TARGET_SECONDS else "NOT met"
+        print(f"  {N:>5} {t:>7.3f}  {res.law_anchors[0]!s:>13} {res.paper_anchors[0]!s:>13}  {ok}")
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--law", action="store_true", help="only the law rows (N = 50, 200, 1000)")
+    ap.add_argument(
+        "--design", action="store_true", help='only design(method="law") against its 1 s target'
+    )
     args = ap.parse_args()
-    if not args.law:
-        main(args.quick)
-    law_rows((50, 200) if args.quick else (50, 200, 1000))
+    sizes = (50, 200) if args.quick else (50, 200, 1000)
+    if args.design:
+        design_rows(sizes)
+    else:
+        if not args.law:
+            main(args.quick)
+        law_rows(sizes)
+        design_rows(sizes)
