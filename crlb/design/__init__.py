@@ -25,22 +25,28 @@ module              holds
 ==================  ============================================================
 """
 
+from typing import TYPE_CHECKING
+
+from crlb._lib.lazy import lazy_attributes
+
 from ._budget import EvaluationBudget, check_law, deployment_cost, exact_limit
 from ._curves import DesignCurve
 from ._design import design, design_task, exact_curve, law_curve
-from ._placement import (
-    OBJECTIVES,
-    Placement,
-    bound_at,
-    bound_map,
-    deployment_graph,
-    greedy_placement,
-    placement_objective,
-)
 from ._problem import DesignProblem, parse_statistic, statistic_label
 from ._result import DesignResult
 from ._search import search_many, smallest_meeting
 from ._statistics import deployment_statistic, min_replicates, summarize_bounds, wilson_interval
+
+if TYPE_CHECKING:
+    from ._placement import (
+        OBJECTIVES,
+        Placement,
+        bound_at,
+        bound_map,
+        deployment_graph,
+        greedy_placement,
+        placement_objective,
+    )
 
 __all__ = [
     "OBJECTIVES",
@@ -70,3 +76,10 @@ __all__ = [
     "summarize_bounds",
     "wilson_interval",
 ]
+
+# placement (networkx, scipy.spatial, crlb.bounds) loads on first use: `crlb design` needs none
+_placement = ("OBJECTIVES", "Placement", "bound_at", "bound_map", "deployment_graph",
+              "greedy_placement", "placement_objective")  # fmt: skip
+__getattr__, __dir__ = lazy_attributes(
+    __name__, dict.fromkeys(_placement, "._placement"), globals()
+)

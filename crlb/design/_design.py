@@ -47,7 +47,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from crlb._lib.validate import integer
-from crlb.bounds import position_bounds
 from crlb.errors import InvalidParameterError
 from crlb.sweep import task as sweep_task
 
@@ -136,6 +135,8 @@ def design_task(params: dict, rng: np.random.Generator) -> dict[str, NDArray[np.
     >>> design_task(params, np.random.default_rng(0))["mse"].shape
     (3,)
     """
+    from crlb.bounds import position_bounds
+
     agents = _draw_agents(params, rng)
     new = rng.uniform(0.0, params["size"], size=(int(params["n_anchors"]), 2))
     b = position_bounds(_base_geometry(params, agents, new), allow_singular=True)
