@@ -222,3 +222,96 @@ def test_n_1000_fits_the_default_budget_and_the_estimate_names_its_route():
     assert law_estimate(50, 0.1, 16, 1e4)[2] == "sparse"
     with pytest.raises(InvalidParameterError, match=r"n_agents = 1000: .*selected inversions"):
         check_law(p, 16, EvaluationBudget(seconds=0.1))
+
+
+# --- the pencil per connected component, F_G + m D on F_G's layout, the plot grid on request ---
+
+
+def _fragmented(seed=5):
+    """30 agents, R = 25 m in 200 m: many components, isolated agents among them; 2 anchors."""
+    P, Q = _deployment(N=30, M0=2, seed=seed)
+    F = sparse_geometry(P, Q, 25.0)
+    return P, F
+
+
+def test_agent_components_partition_the_agents_as_the_dense_graph():
+    from scipy.sparse.csgraph import connected_components
+
+    _, F = _fragmented()
+    comps = _lawroute.agent_components(F)
+    assert len(comps) > 5 and min(c.size for c in comps) == 1  # fragmented, some isolated
+    assert sorted(np.concatenate(comps).tolist()) == list(range(30))
+    A = np.abs(F.toarray())
+    n, label = connected_components(A[:30, :30] + A[30:, 30:] + A[:30, 30:] + A[30:, :30] > 0)
+    assert n == len(comps)
+    for c in comps:
+        assert np.unique(label[c]).size == 1
+
+
+@pytest.mark.parametrize("paper", [False, True])
+def test_the_component_pencil_equals_the_dense_inverse_and_law_spectrum(paper):
+    P, F = _fragmented()
+    D = 0.07 if paper else anchor_coverage(P, 25.0, Field.square(200.0))
+    route = LawRoute(F, D)
+    assert route.route == "pencil" and isinstance(route._pencil, _lawroute._ComponentPencil)
+    Dm = 0.07 * np.eye(60) if paper else block_diagonal_increment(D)
+    whole = None if paper else law_spectrum(F.toarray(), D)  # the pencil on the whole F_G
+    for m in [1, 3, 17, 250, 10**4, 10**7]:
+        got = route.mse(m)
+        d = np.diag(np.linalg.inv(F.toarray() + m * Dm))
+        np.testing.assert_allclose(got, d[:30] + d[30:], rtol=RTOL)
+        np.testing.assert_allclose(got, route.sparse_mse(m), rtol=RTOL)
+        if whole is not None:
+            np.testing.assert_allclose(got, whole.agent_mse([m])[0], rtol=RTOL)
+
+
+def test_the_pencil_cost_is_the_components_sum_of_cubes():
+    _, F = _fragmented()
+    route = LawRoute(F, 0.07)
+    sizes = np.array([c.size for c in route.components], dtype=float)
+    whole, _, _ = _lawroute.law_costs(30, F.nnz, paper=True)
+    assert route.pencil_cost == pytest.approx(whole * np.sum(sizes**3) / 30**3, rel=1e-12)
+
+
+def test_selected_inversion_on_a_layout_without_the_diagonal_blocks():
+    # a CSR F_G without explicit zeros on its agents' blocks: F_G + m D on the union layout
+    import scipy.sparse as sp
+
+    P, F = _fragmented()
+    F0 = sp.csr_array(F.toarray())  # drops the zero (x_k, y_k) entries
+    D = anchor_coverage(P, 25.0, Field.square(200.0))
+    full = LawRoute(F, D, pencil=False)
+    bare = LawRoute(F0, D, pencil=False)
+    assert bare._aligned()[0].nnz > F0.nnz  # the union, not F0's own layout
+    assert full._aligned()[0].nnz == F.nnz  # sparse_geometry's layout holds D
+    for m in [2, 900]:
+        np.testing.assert_allclose(bare.mse(m), full.mse(m), rtol=RTOL)
+
+
+def _force_sparse(monkeypatch):
+    monkeypatch.setattr(_lawroute, "START_PENCIL_CALLS", 0)
+    monkeypatch.setattr(_lawroute, "SPARSE_LOAD_SECONDS", 0.0)
+    monkeypatch.setattr(_lawroute, "PENCIL_SECONDS", 1e9)  # never switch
+    monkeypatch.setattr(_lawroute, "EIGH_SECONDS", 1e9)
+    monkeypatch.setattr(design_mod, "PLOT_SECONDS", 1e-9)  # every M too dear for the full grid
+
+
+def test_the_plot_grid_of_selected_inversions_is_on_request(monkeypatch):
+    _force_sparse(monkeypatch)
+    p = DesignProblem(n_agents=20, size=200.0, radius=60.0, target=1.0, statistic="q90")
+    lean = design(p, method="law", n_base=2)
+    full = design(p, method="law", n_base=2, plot_grid=True)
+    assert (lean.law_anchors, lean.paper_anchors) == (full.law_anchors, full.paper_anchors)
+    assert set(lean.law.m) < set(full.law.m) and len(full.law.m) >= len(lean.law.m) + 6
+    assert len(lean.law.m) <= 12  # the M the search evaluated (no grid, no M = max_anchors)
+    for m in lean.law.m:  # the same values on both
+        assert lean.law.at(int(m)) == full.law.at(int(m))
+
+
+def test_a_feasible_law_only_design_does_not_evaluate_max_anchors():
+    p = DesignProblem(n_agents=12, size=150.0, radius=60.0, target=1.0, max_anchors=50_000)
+    res = design(p, method="law", n_base=2)
+    assert res.feasible and p.max_anchors not in res.law.m
+    q = DesignProblem(n_agents=12, size=150.0, radius=60.0, target=1e-4, max_anchors=300)
+    bad = design(q, method="law", n_base=2)  # infeasible: the reason quotes the law at 300
+    assert not bad.feasible and "even 300 anchors give a law" in bad.reason

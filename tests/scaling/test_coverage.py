@@ -16,6 +16,7 @@ from crlb.scaling import (
     anchor_coverage,
     anchor_law_allowance,
     coverage_moments,
+    jensen_terms,
     rho_field,
     rho_square,
     rho_torus,
@@ -150,3 +151,14 @@ def test_errors():
         anchor_law_allowance(np.array([[50.0, 50.0]]), 1.0, Field.square(10.0), [10])
     with pytest.raises(InvalidParameterError, match="> 0"):
         anchor_law_allowance(np.array([[5.0, 5.0]]), 1.0, Field.square(10.0), [0])
+
+
+def test_anchor_coverage_and_jensen_terms_take_the_moments_once_computed():
+    rng = np.random.default_rng(3)
+    P, f = rng.uniform(0, 100, (7, 2)), Field.square(100.0)
+    m = coverage_moments(P, 30.0, f)
+    assert np.array_equal(anchor_coverage(P, 30.0, f, moments=m), anchor_coverage(P, 30.0, f))
+    for got, want in zip(jensen_terms(P, 30.0, f, moments=m), jensen_terms(P, 30.0, f)):
+        assert np.array_equal(got, want)
+    with pytest.raises(InvalidParameterError, match=r"moments must have shape \(7, 5\)"):
+        anchor_coverage(P, 30.0, f, moments=m[:3])
