@@ -172,6 +172,8 @@ class _Law:
     Each base deployment's blocks of ``(F_G + M D)^{-1}`` come from a
     :class:`~crlb.design._lawroute.LawRoute` (the pencil for small N, selected
     inversion of the sparse ``F_G + M D`` for large N); every M is computed once.
+    ``like``: a law on the same problem, n_base and seed, whose base deployments' ``F_G``
+    and graph components are reused.
     """
 
     def __init__(
@@ -182,6 +184,7 @@ class _Law:
         budget: EvaluationBudget | None = None,
         *,
         paper: bool = False,
+        like: _Law | None = None,
     ) -> None:
         from crlb.scaling import Field, anchor_coverage, coverage_moments, jensen_terms
         from crlb.sweep import unit_seed
@@ -201,14 +204,19 @@ class _Law:
             # the agents of Monte Carlo replicate r (common random numbers)
             rng = np.random.default_rng(unit_seed(params, r, seed=seed, common_random_numbers=True))
             agents = _draw_agents(params, rng)
-            F = _sparse_base_geometry(params, agents)
+            if like is not None:  # the same base deployments: their F_G and components
+                F, comps = like.F[r], like.routes[r].components
+            else:
+                F, comps = _sparse_base_geometry(params, agents), None
             self.F.append(F)
             if paper:
-                self.routes.append(LawRoute(F, 0.5 * self.rho, pencil=dense_ok, share=n_base))
+                self.routes.append(
+                    LawRoute(F, 0.5 * self.rho, pencil=dense_ok, share=n_base, components=comps)
+                )
                 continue
             mom = coverage_moments(agents, problem.radius, field)  # computed once for both
             D = anchor_coverage(agents, problem.radius, field, moments=mom)
-            self.routes.append(LawRoute(F, D, pencil=dense_ok, share=n_base))
+            self.routes.append(LawRoute(F, D, pencil=dense_ok, share=n_base, components=comps))
             q, tr_inv = jensen_terms(agents, problem.radius, field, moments=mom)
             d = F.diagonal()
             N = agents.shape[0]
@@ -574,7 +582,7 @@ def design(
     law = _Law(p, n_base, seed, budget)
     law_rows = _Rows(p, law.mse)
     law_ans = _law_answers(law, law_rows, targets, lo_m, p.max_anchors)
-    paper = _Law(p, n_base, seed, budget, paper=True)  # Theorem 2, for comparison
+    paper = _Law(p, n_base, seed, budget, paper=True, like=law)  # Theorem 2, for comparison
     paper_rows = _Rows(p, paper.mse)
     paper_ans = _law_answers(paper, paper_rows, targets, lo_m, p.max_anchors)
     notes = tuple(_law_note(p, law, m) for m in law_ans)

@@ -244,6 +244,8 @@ class LawRoute:
     share : int
         Routes that share the one-off :data:`SPARSE_LOAD_SECONDS` (the base
         deployments of one law).
+    components : list of int arrays, optional
+        :func:`agent_components` of ``F``, if already computed.
 
     Examples
     --------
@@ -262,6 +264,7 @@ class LawRoute:
         *,
         pencil: bool = True,
         share: int = 1,
+        components: list[NDArray[np.intp]] | None = None,
     ) -> None:
         self.F = F
         self.allow_pencil = pencil
@@ -285,7 +288,7 @@ class LawRoute:
             vals = np.concatenate([B[:, 0, 0], B[:, 0, 1], B[:, 1, 0], B[:, 1, 1]])
             self.D = sp.csr_array((vals, (rows, cols)), shape=(2 * N, 2 * N))
         self.pencil_cost, self.eval_cost, self.sparse_cost = law_costs(N, F.nnz, paper=self.paper)
-        self.components = agent_components(F)
+        self.components = agent_components(F) if components is None else components
         # the pencil splits along the components of the agents' graph: sum of cubes, not N^3
         sizes = np.array([c.size for c in self.components], dtype=float)
         share = float(np.sum(sizes**3)) / max(N, 1) ** 3

@@ -315,3 +315,13 @@ def test_a_feasible_law_only_design_does_not_evaluate_max_anchors():
     q = DesignProblem(n_agents=12, size=150.0, radius=60.0, target=1e-4, max_anchors=300)
     bad = design(q, method="law", n_base=2)  # infeasible: the reason quotes the law at 300
     assert not bad.feasible and "even 300 anchors give a law" in bad.reason
+
+
+def test_theorem_2_reuses_the_field_laws_base_deployments():
+    p = DesignProblem(n_agents=20, size=200.0, radius=40.0, target=1.0, statistic="q90")
+    law = _Law(p, 3, seed=2)
+    alone = _Law(p, 3, seed=2, paper=True)
+    shared = _Law(p, 3, seed=2, paper=True, like=law)
+    assert all(a is b for a, b in zip(shared.F, law.F))
+    for m in [1, 40, 900]:
+        np.testing.assert_array_equal(shared.mse(m), alone.mse(m))
