@@ -12,12 +12,17 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 from numba import njit
-from numba.typed import List
 
 from ._blas import lauum_upper, symm_upper, syr2k_upper, syrk_upper, trsm_upper, trtri_upper
 from ._kernels import _NB, _mm
 from ._singular import CERT, EPS, NEG_FACTOR, NOISE_C, NULL_TOL
-from ._symbolic import Symbolic, _permuted_lower_csc
+from ._symbolic import Symbolic
+
+# Constant arguments of calls between kernels, typed as values: a literal (``0``,
+# ``True``) makes numba compile the callee once more for each distinct constant.
+_ZERO = np.int64(0)
+_YES = np.bool_(True)
+_NO = np.bool_(False)
 
 #: Null-vector sweep: a supernode whose incoming values are all below this
 #: fraction of the running ``max |v|`` is skipped (its values stay 0).
@@ -28,14 +33,37 @@ _PRUNE_TOL = 1.0e-3 * NULL_TOL
 # numeric factorization, selected inversion, null vectors
 # --------------------------------------------------------------------------- #
 @njit(cache=True)
+def _copy(dst, src):
+    """``dst[:] = src`` for 1-D arrays of one length, as a loop.
+
+    A slice assignment between arrays would compile numba's shape-mismatch
+    error path (its message formatting included), about a second on a fresh
+    install.
+    """
+    for k in range(src.size):
+        dst[k] = src[k]
+
+
+@njit(cache=True)
+def _push(stack, top, n):
+    """``stack`` with room for ``n`` more entries above ``top`` (doubled when full)."""
+    if top + n <= stack.size:
+        return stack
+    grown = np.empty(max(2 * stack.size, top + n))
+    _copy(grown[:top], stack[:top])
+    return grown
+
+
+@njit(cache=True)
 def _assemble_front(s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, rowidx, vals,
-                    cbs, relmap):  # fmt: skip
+                    stack, cb_at, relmap):  # fmt: skip
     """Upper triangle of the frontal matrix of supernode ``s`` (lower left zero).
 
     Adds the entries of ``F`` in the supernode's columns and the contribution
-    blocks of its children (their upper triangles: front positions increase
-    with the global index, so upper stays upper). Returns ``None`` if an entry
-    falls outside the symbolic pattern (a bug).
+    blocks of its children (their upper triangles, row-major in ``stack`` from
+    ``cb_at[c]``: front positions increase with the global index, so upper
+    stays upper). Returns ``bad = True`` if an entry falls outside the symbolic
+    pattern (a bug).
     """
     fc = sn_fc[s]
     ns = sn_ns[s]
@@ -58,7 +86,7 @@ def _assemble_front(s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, r
             A[jj, li] += vals[p]
     for q in range(ch_ptr[s], ch_ptr[s + 1]):
         c = ch_idx[q]
-        cb = cbs[c]
+        cb = cb_at[c]
         crows = sn_rows[sn_rptr[c] : sn_rptr[c + 1]]
         r = crows.size
         pos = np.empty(r, dtype=np.int64)
@@ -70,9 +98,9 @@ def _assemble_front(s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, r
             break
         for a in range(r):
             pa = pos[a]
+            row = cb + a * r
             for b in range(a, r):
-                A[pa, pos[b]] += cb[a, b]
-        cbs[c] = np.empty((0, 0))
+                A[pa, pos[b]] += stack[row + b]
     for k in range(ns):
         relmap[fc + k] = -1
     for k in range(nr):
@@ -136,14 +164,14 @@ def _eliminated_rows(A, flat, k0, k1, c1, D):
     """
     m = A.shape[0]
     nb = c1 - k1
-    trsm_upper(flat, k0 * m + k0, k1 - k0, k0 * m + k1, nb, m, True, True)
-    for j in range(k0, k1):
-        h = 1.0 / np.sqrt(D[j]) if D[j] > 0.0 else 0.0
-        A[j, k1:c1] *= h
-    syrk_upper(flat, k0 * m + k1, k1 - k0, nb, k1 * m + k1, m)
-    for j in range(k0, k1):
-        h = 1.0 / np.sqrt(D[j]) if D[j] > 0.0 else 0.0
-        A[j, k1:c1] *= h
+    trsm_upper(flat, k0 * m + k0, k1 - k0, k0 * m + k1, nb, m, _YES, _YES)
+    for sweep in range(2):  # scale by D^{+1/2} before dsyrk, and again after
+        if sweep == 1:
+            syrk_upper(flat, k0 * m + k1, k1 - k0, nb, k1 * m + k1, m)
+        for j in range(k0, k1):
+            h = 1.0 / np.sqrt(D[j]) if D[j] > 0.0 else 0.0
+            for c in range(k1, c1):
+                A[j, c] *= h
 
 
 @njit(cache=True)
@@ -169,8 +197,8 @@ def _eliminate_front(A, ns, fdiag, D, neg, zeroed, kin, cert):
         if k1 < ns:
             _eliminated_rows(A, flat, k0, k1, ns, D)
     if nr > 0:
-        _eliminated_rows(A, flat, 0, ns, m, D)
-        trsm_upper(flat, 0, ns, ns, nr, m, False, True)  # X U12
+        _eliminated_rows(A, flat, _ZERO, ns, m, D)
+        trsm_upper(flat, _ZERO, ns, ns, nr, m, _NO, _YES)  # X U12
     trtri_upper(flat, 0, ns, m)  # X = U11^{-1}, unit diagonal kept
     X = np.empty((0, 0))
     for j in range(ns):
@@ -206,27 +234,36 @@ def _factorize(
 ):
     """Multifrontal ``L D L^T`` in postorder; fills ``Ainv_all``, ``LhT_all`` and, for the
     supernodes with a zero pivot, ``X_all`` (left as given elsewhere: only the null
-    vectors of zero pivots read ``X``)."""
+    vectors of zero pivots read ``X``).
+
+    The contribution blocks waiting for their parent live on one stack (in
+    postorder the children of ``s`` are the top of it when ``s`` is assembled).
+    """
     nsn = sn_fc.size
     n = fdiag.size
     D = np.zeros(n)
     neg = np.zeros(n)  # negative pivots beyond the tolerance (set to zero)
     zeroed = np.zeros(n)  # small positive pivots certified as round-off (set to zero)
-    relmap = np.full(n, -1, dtype=np.int64)
+    relmap = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        relmap[i] = -1
     kappa = np.zeros(nsn)  # largest F_kk / d_k in each subtree (round-off scale)
     singular = np.zeros(nsn, dtype=np.bool_)  # fronts with a zero pivot
-    cbs = List()
-    for _s in range(nsn):
-        cbs.append(np.empty((0, 0)))
+    cb_at = np.empty(nsn, dtype=np.int64)  # where each contribution block starts in stack
+    stack = np.empty(1024)
+    top = 0
     for s in range(nsn):
         fc = sn_fc[s]
         ns = sn_ns[s]
         nr = sn_rptr[s + 1] - sn_rptr[s]
         A, bad = _assemble_front(
-            s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, rowidx, vals, cbs, relmap
-        )
+            s, sn_fc, sn_ns, sn_rptr, sn_rows, ch_ptr, ch_idx, colptr, rowidx, vals, stack,
+            cb_at, relmap,
+        )  # fmt: skip
         if bad:
             return -2, s, D, neg, zeroed, singular
+        if ch_ptr[s + 1] > ch_ptr[s]:  # pop the children's blocks (the first child is lowest)
+            top = cb_at[ch_idx[ch_ptr[s]]]
         kin = 0.0
         for q in range(ch_ptr[s], ch_ptr[s + 1]):
             kin = max(kin, kappa[ch_idx[q]])
@@ -237,15 +274,19 @@ def _factorize(
         )  # fmt: skip
         if X.size:
             singular[s] = True
-            X_all[uoff[s] : uoff[s] + ns * ns] = X.ravel()
+            _copy(X_all[uoff[s] : uoff[s] + ns * ns], X.ravel())
         o = uoff[s]
         for i in range(ns):  # the upper triangle, row by row
-            Ainv_all[o + i * ns + i : o + (i + 1) * ns] = A[i, i:ns]
+            _copy(Ainv_all[o + i * ns + i : o + (i + 1) * ns], A[i, i:ns])
         if nr > 0:
             o = loff[s]
             for i in range(ns):
-                LhT_all[o + i * nr : o + (i + 1) * nr] = A[i, ns:]
-            cbs[s] = A[ns:, ns:].copy()
+                _copy(LhT_all[o + i * nr : o + (i + 1) * nr], A[i, ns:])
+            stack = _push(stack, top, nr * nr)
+            cb_at[s] = top
+            for a in range(nr):  # the upper triangle of the contribution block
+                _copy(stack[top + a * nr + a : top + (a + 1) * nr], A[ns + a, ns + a :])
+            top += nr * nr
     return 0, 0, D, neg, zeroed, singular
 
 
@@ -285,14 +326,17 @@ def _selected_inverse(
     Supernodes are visited from the root down. The front ``G`` on ``J u R``
     (upper triangle) is built in one ``m x m`` array: ``G_RR`` gathered from
     the parent's front, ``G_JR = -LhT G_RR`` (``dsymm``) and ``G_JJ = A_JJ^{-1}
-    - LhT G_JR^T`` (``dsyr2k``: the product is symmetric); it is kept until the
-    last child has gathered its own ``G_RR`` from it.
+    - LhT G_JR^T`` (``dsyr2k``: the product is symmetric). Fronts are built on
+    a stack and kept there until the last child has gathered its own ``G_RR``
+    (the children of ``s`` and their subtrees are visited right after ``s``):
+    the front of a last child that has children of its own moves down into
+    the place of its parent's.
     """
     nsn = sn_fc.size
     out = np.empty(uoff[nsn])
-    fronts = List()
-    for _s in range(nsn):
-        fronts.append(np.empty((0, 0)))
+    front_at = np.empty(nsn, dtype=np.int64)  # where each kept front starts in stack
+    stack = np.empty(1024)
+    top = 0
     remaining = nchild.copy()
     for s in range(nsn - 1, -1, -1):
         ns = sn_ns[s]
@@ -301,12 +345,15 @@ def _selected_inverse(
         m = ns + nr
         o = uoff[s]
         p = sn_parent[s]
-        G = np.empty((m, m))
+        stack = _push(stack, top, m * m)
+        G = stack[top : top + m * m].reshape((m, m))  # above the parent's front
         for i in range(ns):
-            G[i, i:ns] = Ainv_all[o + i * ns + i : o + (i + 1) * ns]
+            _copy(G[i, i:ns], Ainv_all[o + i * ns + i : o + (i + 1) * ns])
         if nr > 0:
-            pos = _front_positions(rows, sn_fc[p], sn_ns[p], sn_rows[sn_rptr[p] : sn_rptr[p + 1]])
-            Gp = fronts[p]
+            prows = sn_rows[sn_rptr[p] : sn_rptr[p + 1]]
+            pos = _front_positions(rows, sn_fc[p], sn_ns[p], prows)
+            mp = sn_ns[p] + prows.size
+            Gp = stack[front_at[p] : front_at[p] + mp * mp].reshape((mp, mp))
             for a in range(nr):
                 pa = pos[a]
                 for b in range(a, nr):
@@ -316,13 +363,17 @@ def _selected_inverse(
             symm_upper(flat, ns * m + ns, nr, m, LhT, ns, flat, ns, m)  # G_JR = -LhT G_RR
             syr2k_upper(LhT, ns, nr, flat, ns, m, flat, 0, m)  # G_JJ -= LhT G_JR^T
         for i in range(ns):
-            out[o + i * ns + i : o + (i + 1) * ns] = G[i, i:ns]
-        if nchild[s] > 0:
-            fronts[s] = G
+            _copy(out[o + i * ns + i : o + (i + 1) * ns], G[i, i:ns])
+        at = top
         if p >= 0:
             remaining[p] -= 1
-            if remaining[p] == 0:
-                fronts[p] = np.empty((0, 0))
+            if remaining[p] == 0:  # the parent's front is the top of the stack: pop it
+                top = front_at[p]
+        if nchild[s] > 0:
+            if top < at:  # ascending copy: safe for the overlap
+                _copy(stack[top : top + m * m], stack[at : at + m * m])
+            front_at[s] = top
+            top += m * m
     return out
 
 
@@ -445,7 +496,7 @@ def _pivot_scale(A, j, cert):
         V[fc - base + i, 0] = x[i]
         runmax[0] = max(runmax[0], abs(x[i]))
     _sweep_subtree(V, base, top, s0, first, runmax, sn_fc, sn_ns, sn_rptr, sn_rows, LhT_all, loff)
-    return _quad_form(np.ascontiguousarray(V[:, 0]), base, colptr, rowidx, vals)[1]
+    return _quad_form(V.reshape(V.shape[0]), base, colptr, rowidx, vals)[1]
 
 
 @njit(cache=True)
@@ -461,7 +512,7 @@ def _touched_dofs(
     i = 0
     while i < generic.size:
         # supernode of generic[i]: sn_fc is increasing
-        s0 = np.searchsorted(sn_fc, generic[i], side="right") - 1
+        s0 = _bsearch(sn_fc, generic[i] + 1) - 1  # last s with sn_fc[s] <= generic[i]
         end = sn_fc[s0] + sn_ns[s0]
         j = i
         while j < generic.size and generic[j] < end and j - i < 32:
@@ -503,7 +554,7 @@ class Factor:
 
 def permuted_lower(sym: Symbolic, F: sp.csr_array) -> tuple:
     """Lower triangle of ``P F P^T`` in CSC, the input of :func:`factorize`."""
-    return _permuted_lower_csc(
+    return sym.kernels._permuted_lower_csc(
         F.indptr.astype(np.int64), F.indices.astype(np.int64), F.data, sym.dof_newpos
     )
 
@@ -526,7 +577,7 @@ def factorize(sym: Symbolic, lower: tuple, fdiag_new: np.ndarray) -> Factor:
         rowidx,
         vals,
         fdiag_new,
-        _subtree_first(sym.sn_parent),
+        sym.kernels._subtree_first(sym.sn_parent),
         sym.uoff,
         sym.loff,
         X_all,
