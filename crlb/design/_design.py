@@ -47,7 +47,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from crlb._lib.validate import integer
-from crlb.bounds import position_bounds
 from crlb.errors import InvalidParameterError
 from crlb.sweep import task as sweep_task
 
@@ -136,6 +135,8 @@ def design_task(params: dict, rng: np.random.Generator) -> dict[str, NDArray[np.
     >>> design_task(params, np.random.default_rng(0))["mse"].shape
     (3,)
     """
+    from crlb.bounds import position_bounds
+
     agents = _draw_agents(params, rng)
     new = rng.uniform(0.0, params["size"], size=(int(params["n_anchors"]), 2))
     b = position_bounds(_base_geometry(params, agents, new), allow_singular=True)
@@ -171,6 +172,8 @@ class _Law:
     Each base deployment's blocks of ``(F_G + M D)^{-1}`` come from a
     :class:`~crlb.design._lawroute.LawRoute` (the pencil for small N, selected
     inversion of the sparse ``F_G + M D`` for large N); every M is computed once.
+    ``like``: a law on the same problem, n_base and seed, whose base deployments' ``F_G``
+    and graph components are reused.
     """
 
     def __init__(
@@ -181,8 +184,9 @@ class _Law:
         budget: EvaluationBudget | None = None,
         *,
         paper: bool = False,
+        like: _Law | None = None,
     ) -> None:
-        from crlb.scaling import Field, anchor_coverage, jensen_terms
+        from crlb.scaling import Field, anchor_coverage, coverage_moments, jensen_terms
         from crlb.sweep import unit_seed
 
         n_base = 1 if problem.agent_positions else n_base
@@ -200,14 +204,20 @@ class _Law:
             # the agents of Monte Carlo replicate r (common random numbers)
             rng = np.random.default_rng(unit_seed(params, r, seed=seed, common_random_numbers=True))
             agents = _draw_agents(params, rng)
-            F = _sparse_base_geometry(params, agents)
+            if like is not None:  # the same base deployments: their F_G and components
+                F, comps = like.F[r], like.routes[r].components
+            else:
+                F, comps = _sparse_base_geometry(params, agents), None
             self.F.append(F)
             if paper:
-                self.routes.append(LawRoute(F, 0.5 * self.rho, pencil=dense_ok, share=n_base))
+                self.routes.append(
+                    LawRoute(F, 0.5 * self.rho, pencil=dense_ok, share=n_base, components=comps)
+                )
                 continue
-            D = anchor_coverage(agents, problem.radius, field)
-            self.routes.append(LawRoute(F, D, pencil=dense_ok, share=n_base))
-            q, tr_inv = jensen_terms(agents, problem.radius, field)
+            mom = coverage_moments(agents, problem.radius, field)  # computed once for both
+            D = anchor_coverage(agents, problem.radius, field, moments=mom)
+            self.routes.append(LawRoute(F, D, pencil=dense_ok, share=n_base, components=comps))
+            q, tr_inv = jensen_terms(agents, problem.radius, field, moments=mom)
             d = F.diagonal()
             N = agents.shape[0]
             # J_k, tr Phi_k, tr F_G,kk (agent k's own information before the anchors)
@@ -463,6 +473,7 @@ def design(
     seed: int = 0,
     extra_m: Sequence[int] = (),
     budget: EvaluationBudget | None = None,
+    plot_grid: bool = False,
     **sweep_kw: Any,
 ) -> DesignResult:
     """Answer the design question: the smallest number of new anchors meeting the target.
@@ -488,6 +499,12 @@ def design(
         ``replicates`` deployments, 1 GiB per deployment). The exact search
         stops at the largest M that fits; the law searches up to
         ``max_anchors``.
+    plot_grid : bool
+        Evaluate the laws on a plot grid of M up to twice the largest answer
+        even where each M is a selected inversion (large N: at least 8 M per
+        law, about 0.1 s each at N = 1000). Without it such a law's curve holds
+        the M its search evaluated (the pencil's curves, cheap, always get
+        the full grid of about 120 M).
     **sweep_kw
         Passed to :func:`crlb.sweep.run_sweep`: ``workers``, ``store``,
         ``scheduler``, ``chunk_size``, ``quiet`` (default True).
@@ -565,7 +582,7 @@ def design(
     law = _Law(p, n_base, seed, budget)
     law_rows = _Rows(p, law.mse)
     law_ans = _law_answers(law, law_rows, targets, lo_m, p.max_anchors)
-    paper = _Law(p, n_base, seed, budget, paper=True)  # Theorem 2, for comparison
+    paper = _Law(p, n_base, seed, budget, paper=True, like=law)  # Theorem 2, for comparison
     paper_rows = _Rows(p, paper.mse)
     paper_ans = _law_answers(paper, paper_rows, targets, lo_m, p.max_anchors)
     notes = tuple(_law_note(p, law, m) for m in law_ans)
@@ -579,8 +596,9 @@ def design(
                 exact_rows, ex, targets, law_ans, extra, lo_m, search.top
             )
         search = replace(search, spent=ex.spent, cut=ex.exhausted)
-    _extend_law_curve(p, law_rows, [*law_ans, *ex_ans], exact_rows, lo_m, law.per_m_cost())
-    _extend_law_curve(p, paper_rows, [*paper_ans, *ex_ans], exact_rows, lo_m, paper.per_m_cost())
+    answers = [*law_ans, *ex_ans]
+    _extend_law_curve(p, law_rows, answers, exact_rows, lo_m, law.per_m_cost(), plot_grid)
+    _extend_law_curve(p, paper_rows, answers, exact_rows, lo_m, paper.per_m_cost(), plot_grid)
     feasible, reason, per_ok, alpha_min = feasibility(
         p, gs, ex_ans if run_exact else law_ans, law_rows, exact_rows, search
     )
@@ -764,17 +782,21 @@ def _extend_law_curve(
     exact_rows: _Rows | None,
     lo: int,
     per_m: float = 0.0,
+    plot_grid: bool = False,
 ) -> None:
     """The law's curve for plots: every M evaluated exactly, and a grid up to twice the
-    largest answer: M = lo..60 and 60 M spaced geometrically, or, when that would cost
-    more than PLOT_SECONDS at ``per_m`` seconds per M, fewer M spaced geometrically."""
+    largest answer: M = lo..60 and 60 M spaced geometrically; when that would cost more
+    than PLOT_SECONDS at ``per_m`` seconds per M, fewer M spaced geometrically if
+    ``plot_grid``, else none (the curve keeps the M the searches evaluated)."""
     found = [m for m in answers if m is not None]
     evaluated = list(exact_rows.rows) if exact_rows is not None else []
     top = min(p.max_anchors, max([2 * max(found, default=10), *evaluated, 10]))
     if 120 * per_m <= PLOT_SECONDS:
         grid = np.r_[np.arange(lo, min(top, 60) + 1), np.geomspace(max(lo, 1), top, 60).round()]
-    else:
+    elif plot_grid:
         n = max(PLOT_MIN_POINTS, int(PLOT_SECONDS / per_m))
         grid = np.geomspace(max(lo, 1), top, n).round()
+    else:  # each M is a selected inversion: the curve is the M the searches evaluated
+        grid = np.zeros(0)
     for m in (*np.unique(grid).astype(int), *evaluated):
         law_rows(int(m))
