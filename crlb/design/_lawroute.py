@@ -33,6 +33,7 @@ import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from crlb._lib.blocks import well_conditioned
 from crlb._lib.torus import min_image
 from crlb.errors import InvalidParameterError
 
@@ -356,7 +357,7 @@ class LawRoute:
     def _build_pencil(self) -> None:
         if self.paper:
             self._pencil = _ComponentPencil(self.F, self.components, self.c)
-        elif _well_conditioned(self.blocks):
+        elif well_conditioned(self.blocks):
             self._pencil = _ComponentPencil(self.F, self.components, self.blocks)
         else:  # a block of D (nearly) singular: the general pencil on the whole F_G
             from crlb.scaling import law_spectrum
@@ -400,22 +401,6 @@ def agent_components(F: sp.csr_array) -> list[NDArray[np.intp]]:
     _, label = connected_components(agents, directed=False)
     order = np.argsort(label, kind="stable")
     return np.split(order, np.cumsum(np.bincount(label))[:-1])
-
-
-#: Per-agent blocks of D whose smallest eigenvalue is at least this fraction of the largest
-#: block eigenvalue take the scaled eigendecomposition (as :func:`crlb.scaling.law_spectrum`).
-SCALED_MIN_RATIO = 1e-4
-
-
-def _well_conditioned(blocks: NDArray[np.float64]) -> bool:
-    """Every agent's block positive definite, within SCALED_MIN_RATIO of the largest (N, 2, 2)."""
-    if not np.all(np.isfinite(blocks)) or blocks.shape[0] == 0:
-        return False
-    a, b, c = blocks[:, 0, 0], 0.5 * (blocks[:, 0, 1] + blocks[:, 1, 0]), blocks[:, 1, 1]
-    half = np.hypot(0.5 * (a - c), b)
-    lo, hi = 0.5 * (a + c) - half, 0.5 * (a + c) + half
-    top = float(hi.max())
-    return top > 0 and float(lo.min()) >= SCALED_MIN_RATIO * top
 
 
 class _ComponentPencil:

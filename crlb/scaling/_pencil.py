@@ -59,6 +59,7 @@ import numpy as np
 import scipy.linalg as la
 from numpy.typing import ArrayLike, NDArray
 
+from crlb._lib.blocks import well_conditioned
 from crlb._lib.frozen import freeze_arrays
 from crlb._lib.validate import positive
 from crlb.errors import InvalidParameterError
@@ -259,7 +260,7 @@ def law_spectrum(
     scale = np.empty(Ff.shape[0])
     blind = np.zeros((Ff.shape[0], N), dtype=bool)
     for b in range(Ff.shape[0]):
-        if blocks is not None and _well_conditioned(blocks[b]):
+        if blocks is not None and well_conditioned(blocks[b]):
             t[b], weights[b], scale[b] = _diagonalize_scaled(Ff[b], Df[b], blocks[b])
         else:
             t[b], weights[b], scale[b], blind[b] = _diagonalize(Ff[b], Df[b])
@@ -299,11 +300,6 @@ def _diagonalize(F, D):
     return t, V[:N] ** 2 + V[N:] ** 2, s, blind
 
 
-#: Per-agent blocks of D whose smallest eigenvalue is at least this fraction of the largest
-#: block eigenvalue take the scaled route (:func:`_diagonalize_scaled`).
-SCALED_MIN_RATIO = 1e-4
-
-
 def _agent_blocks(increment, shape) -> NDArray[np.float64] | None:
     """``D``'s per-agent 2 x 2 blocks as (B, N, 2, 2) when it was given as blocks, else None."""
     Dm = np.asarray(increment, dtype=float)
@@ -311,17 +307,6 @@ def _agent_blocks(increment, shape) -> NDArray[np.float64] | None:
     if not (Dm.ndim >= 3 and Dm.shape[-2:] == (2, 2) and Dm.shape[-3] == N):
         return None
     return np.broadcast_to(Dm, (*shape[:-2], N, 2, 2)).reshape(-1, N, 2, 2)
-
-
-def _well_conditioned(blocks: NDArray[np.float64]) -> bool:
-    """Every agent's block positive definite, within SCALED_MIN_RATIO of the largest (N, 2, 2)."""
-    if not np.all(np.isfinite(blocks)) or blocks.shape[0] == 0:
-        return False
-    a, b, c = blocks[:, 0, 0], 0.5 * (blocks[:, 0, 1] + blocks[:, 1, 0]), blocks[:, 1, 1]
-    half = np.hypot(0.5 * (a - c), b)
-    lo, hi = 0.5 * (a + c) - half, 0.5 * (a + c) + half
-    top = float(hi.max())
-    return top > 0 and float(lo.min()) >= SCALED_MIN_RATIO * top
 
 
 def _diagonalize_scaled(F, D, blocks):
