@@ -31,7 +31,7 @@ for N = 1e5 in under 10 s end to end (the line ``target`` at the end).
 ``--clock-cost``: instead, what estimating a receiver clock costs the vehicles
 of the paper's Section VI scenario (``crlb.vehicular.Scenario()`` defaults,
 seed 0): the satellite links become pseudoranges with a random-walk clock per
-vehicle (:func:`crlb.mobile_clock.mobile_clock_bounds`, several drifts per
+vehicle (:func:`crlb.mobile_bounds` with ``clock_drift_sigma``, several drifts per
 step), against the same links with known clocks (:func:`crlb.mobile_bounds`).
 """
 
@@ -159,7 +159,7 @@ def _rel(a, b, ok) -> float:
 
 def clock_cost(n_steps: int = 100) -> None:
     """Mean full / causal RMSE bound of the Section VI vehicles with and without clocks."""
-    from crlb.mobile_clock import mobile_clock_bounds
+    from crlb import mobile_bounds
     from crlb.vehicular import Scenario, scenario_bounds, simulate
 
     sc = Scenario(n_steps=n_steps)
@@ -174,20 +174,16 @@ def clock_cost(n_steps: int = 100) -> None:
     print(f"{'known':>22} {np.mean(known.full_rmse):14.3f} {np.mean(known.causal_rmse):16.3f} "
           f"{'-':>15} {t:9.2f}")  # fmt: skip
     pseudo = []
-    for t, G in enumerate(graphs):
+    for G in graphs:  # step 0 carries the coarse first fix as prior_sigma, as in scenario_bounds
         H = G.copy()
-        if t == 0:  # the scenario's coarse first fix, as scenario_bounds adds it
-            for v in range(sim.n_vehicles):
-                H.nodes[v]["prior_sigma"] = sc.prior_sigma
         for *_, d in H.edges(data=True):
             if d.get("link_class") == "sat":
                 d["modality"] = "pseudorange"
         pseudo.append(H)
     for drift in (0.01, 0.1, 1.0, 10.0):
-        t, b = timed(mobile_clock_bounds, pseudo, noise, sigma_ins=sc.sigma_ins, dt=sc.dt,
-                     clock_drift=drift)  # fmt: skip
-        pos = b.positions
-        clock = b.full_clock_rmse[~np.isnan(b.full_clock_rmse)]
+        t, pos = timed(mobile_bounds, pseudo, noise, sigma_ins=sc.sigma_ins, dt=sc.dt,
+                       clock_drift_sigma=drift)  # fmt: skip
+        clock = pos.full_clock_rmse[~np.isnan(pos.full_clock_rmse)]
         print(f"{f'random walk {drift:g} m/step':>22} {np.mean(pos.full_rmse):14.3f} "
               f"{np.mean(pos.causal_rmse):16.3f} {np.mean(clock):15.3f} "
               f"{t:9.2f}")  # fmt: skip
