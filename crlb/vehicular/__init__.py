@@ -19,6 +19,7 @@ module              holds
 ``_bounds``         :func:`scenario_bounds`, :func:`split_bounds`
 ``_persistent``     :func:`persistent_bounds` (persistent LOS/NLOS states)
 ``_mirror``         :func:`mirror_study` (the mirror ambiguity over replicates)
+``_detector``       :func:`consistency_flags` (the particle spread vs the CRLB)
 ``_experiment``     :func:`experiment`, :func:`run`, :func:`section6_task`
 ``_section6``       :func:`run_section6_sweep`, :func:`reduce_sweep`,
                     :func:`reduce_steps`
@@ -35,6 +36,7 @@ from ._config import (
     merge_config,
     parse_overrides,
 )
+from ._detector import consistency_flags
 from ._experiment import (
     Experiment,
     error_vectors,
@@ -101,6 +103,7 @@ __all__ = [
     "as_config",
     "config_from_mapping",
     "config_from_params",
+    "consistency_flags",
     "error_vectors",
     "experiment",
     "link_runs",

@@ -77,7 +77,10 @@ Mirror detector
     contradicts the vehicle's heading (the sign of its summed INS
     displacement along the road; 0 before the first INS reading). A vehicle
     is flagged (``mirror``) when either exceeds ``mirror_threshold`` (0.25).
-    A flag is a diagnosis, not a correction: the filter goes on.
+    A flag is a diagnosis, not a correction: the filter goes on. The second
+    criterion, ``FilterResult.spread`` (``sqrt(trace)`` of the weighted
+    particle covariance) against the causal CRLB, is
+    :func:`crlb.vehicular.consistency_flags` (the filter computes no bounds).
 
 Vectorization
     All vehicles are processed at once: particles are arrays of shape
@@ -165,6 +168,10 @@ class FilterSettings:
         Posterior mass, in [0, 1], on the far side of the road axis or in
         lanes of the wrong driving direction above which the mirror detector
         flags a vehicle (0.25; module notes).
+    spread_factor : float
+        The consistency check's factor, > 0: a vehicle-step is inconsistent
+        when its particle spread exceeds this times the causal CRLB
+        (:func:`crlb.vehicular.consistency_flags`; 3).
 
     Raises
     ------
@@ -189,9 +196,11 @@ class FilterSettings:
     divergence_sigmas: float = 6.0
     use_neighbour_covariance: bool = True
     mirror_threshold: float = 0.25
+    spread_factor: float = 3.0
 
     def __post_init__(self) -> None:
         fraction("mirror_threshold", self.mirror_threshold)
+        real("spread_factor", self.spread_factor, minimum=0.0)
         integer("n_particles", self.n_particles, minimum=2)
         integer("min_distinct", self.min_distinct, minimum=0)
         for name in ("resample_threshold", "redraw_inflation", "divergence_margin",
@@ -253,6 +262,12 @@ class FilterResult:
     def diverged(self) -> NDArray[np.bool_]:
         """``divergence != 0``, shape (T, N)."""
         return self.divergence != 0
+
+    @property
+    def spread(self) -> NDArray[np.float64]:
+        """The particle cloud's spread ``sqrt(trace(cov))`` [m], shape (T, N): the
+        filter's own RMSE claim, for :func:`crlb.vehicular.consistency_flags`."""
+        return np.sqrt(np.maximum(self.cov[..., 0, 0] + self.cov[..., 1, 1], 0.0))
 
 
 # ----------------------------------------------------------------------------- the kernel
