@@ -21,8 +21,9 @@ on 100 nodes under 0.6 s, the first-ever sparse call under 10 s of
 compilation, with a message on stderr while it compiles. On a loaded
 machine (load average above the number of cores) the wall time of a
 single-threaded process exceeds its CPU time by the wait for a core; the CPU
-column is then the better estimate of the wall time on an idle machine, and
-the table judges both.
+column is then the better estimate of the wall time on an idle machine. The
+table judges the wall time (what a user waits for: run it on an idle machine),
+the cold-cache line the best CPU time.
 """
 
 from __future__ import annotations
