@@ -161,18 +161,21 @@ def prior_information(
     return uncertain, prior
 
 
-def _inverse(C, which, anchor, pos_sigma, prior_sigma, nodes) -> NDArray[np.float64]:
-    """``C^{-1}`` per node by its Cholesky factor (as the graph route), or an error naming it."""
+def covariance_information(C: NDArray[np.float64]):
+    """``C^{-1}`` of each ``(m, d, d)`` covariance by its Cholesky factor, without raising.
+
+    The one numerical route for prior information, shared by the graph
+    (:func:`crlb.network.extract_links`) and array routes, so both give the
+    same matrices. Returns ``(info, huge, ok)``: the symmetrized inverses
+    (zero where not ``ok``), the covariances beyond the float range, and the
+    ones positive definite with a finite inverse.
+    """
     huge = ~np.isfinite(C).all(axis=(1, 2))
-    if huge.any():
-        i = int(which[np.argmax(huge)])
-        name = "pos_sigma" if anchor[i] else "prior_sigma"
-        why = "its variance exceeds the float range (1.8e308 m^2): express lengths in a larger unit"
-        _refuse(name, i, nodes, pos_sigma if anchor[i] else prior_sigma, why)
-    ok = np.linalg.eigvalsh(C)[:, 0] > 0 if C.size else np.ones(0, dtype=bool)
+    ok = np.zeros(C.shape[0], dtype=bool)
+    ok[~huge] = np.linalg.eigvalsh(C[~huge])[:, 0] > 0 if C[~huge].size else ok[~huge]
     info = np.zeros_like(C)
     if ok.any():
-        try:  # batched: the same LAPACK calls per node as the graph route
+        try:  # batched: one LAPACK call per node
             Li = np.linalg.inv(np.linalg.cholesky(C[ok]))
         except np.linalg.LinAlgError:  # rare (eigenvalues > 0 but no factor): one at a time
             Li = np.zeros((int(ok.sum()), *C.shape[1:]))
@@ -181,9 +184,21 @@ def _inverse(C, which, anchor, pos_sigma, prior_sigma, nodes) -> NDArray[np.floa
                     Li[r] = np.linalg.inv(np.linalg.cholesky(C[i]))
                 except np.linalg.LinAlgError:
                     Li[r] = np.nan
-        with np.errstate(over="ignore", invalid="ignore"):  # refused below: not finite
+        with np.errstate(over="ignore", invalid="ignore"):  # reported as not ok: not finite
             info[ok] = np.swapaxes(Li, 1, 2) @ Li
     ok &= np.isfinite(info).all(axis=(1, 2))
+    info[~ok] = 0.0
+    return 0.5 * (info + np.swapaxes(info, 1, 2)), huge, ok
+
+
+def _inverse(C, which, anchor, pos_sigma, prior_sigma, nodes) -> NDArray[np.float64]:
+    """``C^{-1}`` per node (:func:`covariance_information`), or an error naming the node."""
+    info, huge, ok = covariance_information(C)
+    if huge.any():
+        i = int(which[np.argmax(huge)])
+        name = "pos_sigma" if anchor[i] else "prior_sigma"
+        why = "its variance exceeds the float range (1.8e308 m^2): express lengths in a larger unit"
+        _refuse(name, i, nodes, pos_sigma if anchor[i] else prior_sigma, why)
     if not ok.all():
         j = int(np.flatnonzero(~ok)[0])
         i = int(which[j])
@@ -198,7 +213,7 @@ def _inverse(C, which, anchor, pos_sigma, prior_sigma, nodes) -> NDArray[np.floa
             "is singular (or too small to invert): a direction known exactly is not "
             f"supported; give it a small variance, or use {use}",
         )
-    return 0.5 * (info + np.swapaxes(info, 1, 2))
+    return info
 
 
 def graph_sigmas(values: list, dim: int):

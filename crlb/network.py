@@ -98,6 +98,7 @@ from crlb._lib.quote import quote
 from crlb._lib.torus import min_image
 from crlb._lib.validate import integer, positive
 
+from .array_priors import covariance_information
 from .errors import InvalidNetworkError, InvalidParameterError
 from .measurements import Modality, default_modalities
 from .network_files import read_network, write_network
@@ -643,21 +644,15 @@ def _information(n, key: str, value, dim: int, anchor: bool) -> NDArray[np.float
         if anchor and not C.any():
             return None
     what = "an exact anchor" if anchor else "anchor=True for a known position"
-    if not np.all(np.isfinite(C)):
+    info, huge, ok = covariance_information(C[None])
+    if huge[0]:
         raise InvalidNetworkError(
             f"node {n!r}: {key!r} = {value!r:.80}: its variance exceeds the float range "
             f"(1.8e308 m^2): express lengths in a larger unit",
             node=n,
             param=key,
         )
-    try:
-        with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
-            L = np.linalg.cholesky(C)
-            info = np.linalg.inv(L).T @ np.linalg.inv(L)
-        ok = bool(np.all(np.isfinite(info))) and np.all(np.linalg.eigvalsh(C) > 0)
-    except np.linalg.LinAlgError:
-        ok = False
-    if not ok:
+    if not ok[0]:
         raise InvalidNetworkError(
             f"node {n!r}: {key!r} = {value!r:.80} is singular (or too small to invert): a "
             f"direction known exactly is not supported; give it a small variance, or use "
@@ -665,7 +660,7 @@ def _information(n, key: str, value, dim: int, anchor: bool) -> NDArray[np.float
             node=n,
             param=key,
         )
-    return 0.5 * (info + info.T)
+    return info[0]
 
 
 def _edge_arrays(G: nx.Graph, index: dict):
